@@ -1,0 +1,72 @@
+// occ: one command, many subcommands (see `occ --help`). Thin: parse options, call the engine, print.
+#include "src/cli.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+namespace occ::cli {
+
+std::vector<Command>& registry() {
+  static std::vector<Command> commands;
+  return commands;
+}
+
+void requireReadableFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Failure(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw Failure(path + ": is a directory, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Failure(path + ": cannot be read (permission denied?)");
+}
+
+bool stderrIsTerminal() { return isatty(fileno(stderr)) != 0; }
+
+}  // namespace occ::cli
+
+int main(int argc, char** argv) {
+  using namespace occ::cli;
+  CLI::App app{"occ: walk through places captured as HDR Orthogonal Cross Cylinder (OCC) maps"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "occ 0.1");
+  auto& commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const Command& a, const Command& b) { return std::string(a.name) < b.name; });
+  std::vector<std::function<int()>> actions(commands.size());
+  for (size_t i = 0; i < commands.size(); ++i) {
+    CLI::App* sub = app.add_subcommand(commands[i].name, commands[i].summary);
+    actions[i] = commands[i].setup(*sub);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, exit status 2, whatever CLI11's own code would be.
+    std::string where = "occ";
+    for (auto* sub : app.get_subcommands()) where += std::string(" ") + sub->get_name();
+    std::cerr << where << ": " << e.what() << " (see '" << where << " --help')\n";
+    return 2;
+  }
+  for (size_t i = 0; i < commands.size(); ++i) {
+    CLI::App* sub = app.get_subcommand(commands[i].name);
+    if (!sub->parsed()) continue;
+    try {
+      return actions[i]();
+    } catch (const Failure& e) {
+      std::cerr << "occ " << commands[i].name << ": " << e.what() << "\n";
+      return 1;
+    } catch (const std::exception& e) {
+      std::cerr << "occ " << commands[i].name << ": " << e.what() << "\n";
+      return 1;
+    }
+  }
+  return 2;
+}

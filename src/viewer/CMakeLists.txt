@@ -1,0 +1,1 @@
+# occ view: only this folder touches GLFW and OpenGL (filled by the viewer issue).
