@@ -1,0 +1,104 @@
+// Getting maps in and out of every layout: image input (any equirectangular image OpenImageIO
+// reads, or an OCC map), antialiased energy-preserving resampling between layouts, guard-band
+// filling, the half/float choice, the NaN/Inf/negative policy and the statistics `occ info`
+// prints. docs/map-format.md documents the policies.
+#pragma once
+
+#include "engine/maps/env_map.hpp"
+#include "engine/maps/map_file.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace occ {
+
+// ---- Input ----------------------------------------------------------------------------------
+
+struct PanoramaOptions {
+  // A partial equirectangular panorama covering hfov x vfov degrees, centred on forward. When
+  // only one is given the other follows from the image's aspect (square texels). Without
+  // either, the image must be exactly 2:1.
+  std::optional<double> hfovDeg, vfovDeg;
+  std::int64_t maxBytes = kDefaultMaxMapBytes;
+};
+
+// Reads `path`: an OCC map file (any layout; returned as stored) or any image OpenImageIO reads
+// (EXR, HDR, TIFF, PNG, JPEG, ...) taken as an equirectangular panorama: a latlong map with guard
+// 0 and width W. 8-bit (and other integer) inputs are linearised from sRGB; float inputs are
+// taken as linear. Greyscale becomes grey RGB, alpha is dropped. A partial panorama is placed
+// centred on forward, the rest black. meta.source is set to the file name.
+// Throws MapError (message starts with path) for unreadable, truncated or zero-size images,
+// a wrong aspect, or an image larger than options.maxBytes.
+EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& options = {});
+
+// ---- Resampling -----------------------------------------------------------------------------
+
+// Same layout and delta, another guard band. Interior texels are copied; guard texels hold the
+// radiance of the direction the parametrisation extends to, copied exactly where that direction
+// is a texel centre of the map (latlong column wrap and pole crossing for even W, cross column
+// wrap) and bilinearly interpolated otherwise.
+EnvMap withGuard(const EnvMap& map, int guard);
+
+// The source's angular resolution: its delta (2 pi / W for an equirect image). Converting at
+// this delta models what the source holds, with no upsampling beyond its detail.
+double defaultDelta(const EnvMap& src);
+
+// Resamples src into the layout dst: every texel of dst (guard band and the redundant region
+// included) integrates the source over the texel's footprint (a grid of samples spaced at most one
+// source texel apart, at least 2 x 2, each a bilinear tap of the source). Energy preserving: the
+// solid-angle-weighted mean radiance agrees within 0.5 % for band-limited content. Parallel
+// (oneTBB); progress is reported from the calling thread. meta is copied from src.
+EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress = {});
+
+// ---- Policies -------------------------------------------------------------------------------
+
+struct TexelCounts {
+  std::int64_t nan = 0;       // texels with at least one NaN channel
+  std::int64_t inf = 0;       // texels with at least one infinite channel
+  std::int64_t negative = 0;  // texels with at least one negative (finite) channel
+  bool any() const { return nan || inf || negative; }
+};
+
+enum class NegativePolicy : std::uint8_t { Keep, Clamp };
+
+// Counts NaN, Inf and negative texels without changing anything.
+TexelCounts countTexels(const EnvMap& map);
+
+// The documented policy (docs/map-format.md): NaN -> 0; +Inf -> the largest finite value of
+// that channel in the map (0 if none); -Inf -> 0; negatives kept (Keep: real panoramas carry
+// small negative noise, and keeping it keeps the mean) or set to 0 (Clamp). Returns the counts
+// found before the change.
+TexelCounts sanitizeTexels(EnvMap& map, NegativePolicy negatives = NegativePolicy::Keep);
+
+struct PixelTypeChoice {
+  PixelType type = PixelType::Half;
+  std::string reason;  // one line, e.g. "float: max value 1.3e+05 exceeds half's 65504"
+};
+
+// Half when every finite value fits half's range (|v| <= 65504) and precision (at most 0.1 % of
+// the non-zero values below half's smallest normal, 6.1e-5, where it keeps fewer than 11 bits);
+// float otherwise.
+PixelTypeChoice chooseMapPixelType(const EnvMap& map);
+
+// ---- Statistics -----------------------------------------------------------------------------
+
+struct MapStats {
+  std::int64_t texels = 0, usedTexels = 0;
+  double usedFraction = 0;
+  double solidAngle = 0;  // total over the used texels (about 4 pi)
+  // Rec. 709 luminance over the used texels, NaN and Inf texels skipped; the mean weighted by
+  // each texel's solid angle (exact integral where the layout has one).
+  double minLuminance = 0, maxLuminance = 0, meanLuminance = 0;
+  Vec3d meanRgb{0.0};  // solid-angle-weighted, per channel
+  TexelCounts counts;  // over every stored texel
+};
+
+MapStats mapStats(const EnvMap& map);
+
+// Rec. 709 / sRGB-primaries luminance.
+inline double luminance(double r, double g, double b) {
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
+
+}  // namespace occ

@@ -1,0 +1,61 @@
+#include "src/cli_progress.hpp"
+
+#include "src/cli.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace occ::cli {
+
+namespace {
+constexpr auto kQuietFor = std::chrono::seconds(1);  // work shorter than this draws nothing
+constexpr auto kRedrawEvery = std::chrono::milliseconds(100);
+constexpr int kBarWidth = 40;
+}  // namespace
+
+ProgressBar::ProgressBar(std::string label) : ProgressBar(std::move(label), stderrIsTerminal()) {}
+
+ProgressBar::ProgressBar(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+
+ProgressBar::~ProgressBar() { finish(); }
+
+occ::ProgressFn ProgressBar::fn() {
+  return [this](double f) { update(f); };
+}
+
+void ProgressBar::update(double fraction) {
+  if (!enabled_) return;
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - start_ < kQuietFor) return;
+  if (drawn_ && now - lastDraw_ < kRedrawEvery) return;
+  lastDraw_ = now;
+  draw(std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0);
+}
+
+void ProgressBar::finish() {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  finished_ = true;
+  if (!drawn_) return;
+  draw(1.0);
+  std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+
+void ProgressBar::draw(double f) {
+  const int filled = int(std::lround(f * kBarWidth));
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::string bar(std::size_t(filled), '#');
+  bar.append(std::size_t(kBarWidth - filled), '.');
+  // \r and erase-to-end-of-line: redraw in place.
+  std::fprintf(stderr, "\r%s [%s] %3d%% %5.1fs\x1b[K", label_.c_str(), bar.c_str(),
+               int(std::lround(f * 100.0)), elapsed);
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+}  // namespace occ::cli
