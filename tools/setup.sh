@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# One-command set-up of occ on Debian 12: installs the Debian packages the project needs (as root,
+# or through sudo), fetches the CC0 HDR panoramas of the outdoor demo from Debian's blender-data
+# package, configures and builds into build/. Idempotent: a second run installs nothing and only
+# lets CMake check that the build is up to date.
+#
+#   tools/setup.sh            set up and build
+#   tools/setup.sh demo       ... then play the demo house tour (recording + contact sheet in out/)
+#   tools/setup.sh test       ... then run the test suite (CTest)
+#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+ACTION=${1:-build}
+JOBS=${OCC_JOBS:-$(nproc)}
+
+log() { printf '[setup] %s\n' "$*" >&2; }
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
+  libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxsimd-dev
+  libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri xvfb xauth
+  hugin-tools python3 python3-matplotlib clang libclang-rt-14-dev
+)
+
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+    log "need root (or sudo) to run: $*"; exit 1
+  fi
+}
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  log "installing ${#missing[@]} Debian packages: ${missing[*]}"
+  as_root apt-get update -qq
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+else
+  log "Debian packages: all ${#PACKAGES[@]} present"
+fi
+
+# The outdoor demo's panoramas: the world HDRIs of blender-data (CC0, Greg Zaal / HDRI Haven).
+SRC=tours/outdoors/source
+if [ ! -f "$SRC/forest.exr" ] || [ ! -f "$SRC/city.exr" ] || [ ! -f "$SRC/courtyard.exr" ]; then
+  log "fetching the CC0 panoramas from Debian's blender-data package"
+  tmp=$(mktemp -d)
+  (cd "$tmp" && apt-get download blender-data >/dev/null 2>&1 || as_root apt-get download blender-data >/dev/null)
+  dpkg -x "$tmp"/blender-data_*.deb "$tmp/x"
+  mkdir -p "$SRC"
+  for n in courtyard city forest; do
+    cp "$tmp/x/usr/share/blender/datafiles/studiolights/world/$n.exr" "$SRC/$n.exr"
+  done
+  cp "$tmp/x/usr/share/blender/datafiles/studiolights/world/license.txt" "$SRC/LICENSE.txt" 2>/dev/null || true
+  rm -rf "$tmp"
+fi
+
+configure_and_build() {  # DIR [cmake args...]
+  local dir=$1; shift
+  if [ ! -f "$dir/CMakeCache.txt" ]; then
+    log "configuring $dir"
+    cmake -S . -B "$dir" "$@" >/dev/null
+  fi
+  log "building $dir"
+  if ! cmake --build "$dir" -j "$JOBS" >"$dir/build.log" 2>&1; then
+    grep -E "error|Error" "$dir/build.log" | head -40 >&2
+    log "build failed: see $dir/build.log"; exit 1
+  fi
+  grep -c "warning:" "$dir/build.log" | xargs -I{} sh -c '[ {} -eq 0 ] || echo "[setup] {} compiler warnings (see '"$dir"'/build.log)" >&2'
+}
+
+configure_and_build build -DCMAKE_BUILD_TYPE=Release
+
+case "$ACTION" in
+  build) ;;
+  demo)
+    cmake --build build --target demo_maps >/dev/null
+    log "playing the house tour: tours/house/walk.yaml"
+    build/occ play tours/house/walk.yaml --out out/house --contact-sheet out/house/contact-sheet.png
+    log "frames and snapshots in out/house/, overview in out/house/contact-sheet.png"
+    ;;
+  test)
+    cd build && ctest --output-on-failure -j "$JOBS" --timeout 300
+    ;;
+  sanitize)
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCC_SANITIZE=ON
+    cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+      ctest --output-on-failure -j "$JOBS" --timeout 900
+    ;;
+  *) log "unknown action '$ACTION' (build | demo | test | sanitize)"; exit 2 ;;
+esac
