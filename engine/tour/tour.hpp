@@ -1,0 +1,121 @@
+// A tour: many OCC maps linked into one walkthrough (docs/tour-format.md). This is the file
+// format and its validation; the walkthrough itself is engine/tour/session.hpp. Like Pannellum's
+// tour layer, it drives the ray caster and the ray caster knows nothing of it.
+//
+// Loading validates everything and reports every problem at once (engine/tour/diagnostic.hpp):
+// unknown keys (with the nearest known key), wrong types, out-of-range values, negative
+// durations, duplicate ids, unknown targets, missing map files. Malformed YAML, an empty file or
+// a non-YAML file is a diagnostic like any other, never a crash.
+#pragma once
+
+#include "engine/geometry/direction.hpp"
+#include "engine/render/camera.hpp"
+#include "engine/tour/diagnostic.hpp"
+#include "engine/tour/transition.hpp"
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace occ {
+
+inline constexpr int kTourFormatVersion = 1;
+
+// A view with every field optional: a hotspot's `target_view` (missing fields come from the
+// direction of travel, see Session).
+struct PartialView {
+  std::optional<double> yaw, pitch, fov;
+};
+
+struct Hotspot {
+  std::string id;
+  std::string title;               // shown on hover; may be empty
+  std::string text;                // an info hotspot's text; may be empty
+  std::string target;              // a link hotspot's target node id; empty: an info hotspot
+  int targetIndex = -1;            // index into Tour::nodes, -1 for info hotspots
+  double yaw = 0.0, pitch = 0.0;   // degrees, in the node's panorama frame; yaw wrapped
+  bool autoDirection = false;      // yaw/pitch computed from the two nodes' positions
+  PartialView targetView;          // the view on arrival, when given
+  std::optional<TransitionSpec> transition;  // overrides the target node's transition
+  SourceMark mark, targetMark, pitchMark;
+
+  bool isLink() const { return targetIndex >= 0; }
+};
+
+struct TourNode {
+  std::string id;
+  std::string title;
+  std::string map;          // absolute, lexically normal
+  std::string mapAsWritten;  // as in the file (relative to the tour's folder)
+  double north = 0.0;       // the yaw, in the tour's world frame, of this panorama's forward
+  std::optional<Vec3d> position;  // metres, world frame of occ-geometry.md
+  Camera view;              // the node's own view (defaults inherited), limited by `limits`
+  ViewLimits limits;        // intersect()ed with the hard limits
+  double exposure = 0.0;    // EV
+  TransitionSpec transition;  // the transition into this node (goto, and links without override)
+  std::vector<Hotspot> hotspots;
+  SourceMark mark, idMark, mapMark;
+
+  int findHotspot(std::string_view hotspotId) const;  // -1 when absent
+};
+
+struct Tour {
+  std::string file;   // the path as given (diagnostics name it so)
+  std::string dir;    // the tour file's folder, absolute
+  std::string title;
+  int start = 0;      // index into nodes
+  std::vector<TourNode> nodes;
+
+  int find(std::string_view nodeId) const;  // -1 when absent
+};
+
+// The defaults a tour gets when it sets none (docs/tour-format.md).
+Camera defaultView();             // yaw 0, pitch 0, fov 90
+ViewLimits defaultTourLimits();   // pitch [-90, 90], fov [20, 120], any yaw
+TransitionSpec defaultTransition();  // blend, 0.5 s
+
+struct TourLoad {
+  Tour tour;  // complete only when ok()
+  std::vector<Diagnostic> diagnostics;
+  bool ok() const { return !hasErrors(diagnostics); }
+};
+
+struct TourLoadOptions {
+  // Missing map files are load errors; tools that only inspect the graph may switch this off.
+  bool checkMapFiles = true;
+};
+
+// Reads and validates a tour file. Never throws for bad input: every problem is a diagnostic.
+TourLoad loadTour(const std::string& path, const TourLoadOptions& options = {});
+// The same from text, as if read from `path` (maps resolve against path's folder).
+TourLoad parseTour(std::string_view text, const std::string& path,
+                   const TourLoadOptions& options = {});
+
+// A tour that failed to load; what() is every diagnostic, one a line.
+struct TourError : std::runtime_error {
+  explicit TourError(std::vector<Diagnostic> ds)
+      : std::runtime_error(joinDiagnostics(ds)), diagnostics(std::move(ds)) {}
+  std::vector<Diagnostic> diagnostics;
+};
+
+// loadTour, throwing TourError unless it is ok (warnings do not throw).
+Tour loadTourOrThrow(const std::string& path, const TourLoadOptions& options = {});
+
+// The direction from one position to another as (yaw, pitch) in the world frame, degrees
+// (yaw = atan2(dx, -dz), pitch = atan2(dy, hypot(dx, dz))); nullopt when they coincide.
+std::optional<std::pair<double, double>> worldDirection(const Vec3d& from, const Vec3d& to);
+
+// What `occ render TOUR OUT --node ID` needs of a node: its map, view, limits and exposure.
+struct NodeRenderDefaults {
+  std::string map;
+  Camera view;
+  ViewLimits limits;
+  double exposure = 0.0;
+};
+// Loads the tour (TourError when it does not load) and resolves a node; `nodeId` empty means the
+// tour's start node. Throws std::runtime_error "TOUR: no node 'x' (did you mean 'y'?)".
+NodeRenderDefaults resolveTourNode(const std::string& tourPath, const std::string& nodeId);
+
+}  // namespace occ
