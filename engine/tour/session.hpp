@@ -1,0 +1,157 @@
+// A walkthrough of a tour: the current node, the camera, the active transition. The session is
+// the only driver of the ray caster in a tour (Pannellum's split: the renderer knows nothing of
+// tours). Deterministic: time advances only through advance(dt), so a given input sequence gives
+// the same cameras, transitions and frames whatever the machine (only render() waits on loads,
+// and only for the map a transition goes to).
+//
+// Cameras are per node, in the node's panorama frame (degrees). Every camera move goes through
+// occ::applyLimits with the node's limits. During a transition both nodes are rendered live:
+// look input moves every layer, so the user can keep looking around; a new click or goto during
+// a transition starts from what is on screen (the layers shown, with their cameras and weights
+// as they are at that instant), so nothing jumps.
+#pragma once
+
+#include "engine/render/camera.hpp"
+#include "engine/render/raycaster.hpp"
+#include "engine/tour/node_cache.hpp"
+#include "engine/tour/tour.hpp"
+#include "engine/tour/transition.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace occ {
+
+struct SessionOptions {
+  int width = 1280, height = 720;  // of the frames (picking and hotspot positions use it too)
+  double pickRadius = 5.0;         // degrees: how far from a hotspot a click still picks it
+  // A transition's target that is not in memory yet: render() waits for it (true), or shows the
+  // source alone until the background thread has it (false; status() says "loading ...").
+  bool waitForTarget = true;
+  // At most this many layers on screen; interrupting transitions over and over merges the
+  // faintest away (renormalising the rest) so a frame never costs more than this many renders.
+  int maxLayers = 3;
+};
+
+// A hotspot's place on the current frame (hotspots behind the camera or outside the frame are
+// not listed).
+struct HotspotOnScreen {
+  int index = -1;  // into the current node's hotspots
+  std::string id;
+  double x = 0.0, y = 0.0;  // pixel coordinates, origin top left (occ::projectToPixel)
+  bool link = false;
+};
+
+// One node on screen: during a transition there are two or more, their weights summing to 1.
+struct SessionLayer {
+  int node = -1;
+  Camera camera;  // as rendered (transition zoom included)
+  double weight = 1.0;
+};
+
+struct SessionRenderInfo {
+  int layersRendered = 0;
+  bool waitedForLoad = false;  // render() blocked on the transition target's map
+  bool mapMissing = false;     // a layer was skipped: its map failed or is not loaded
+};
+
+class Session {
+ public:
+  // Starts at the tour's start node with its own view (cut: no transition).
+  Session(std::shared_ptr<const Tour> tour, NodeCache& cache, SessionOptions options = {});
+
+  // ---- Input ------------------------------------------------------------------------------
+  // Look at an absolute yaw/pitch of the current node (degrees), animated over `duration`
+  // seconds (eased; 0 = at once). Yaw takes the shorter way round (inside the yaw arc, if any).
+  void lookTo(double yaw, double pitch, double duration = 0.0);
+  // Look by deltas (degrees), at once; stops a running lookTo animation where it is.
+  void lookBy(double dyaw, double dpitch);
+  // Field of view (degrees), animated over `duration`; zoomBy multiplies it at once.
+  void zoomTo(double fov, double duration = 0.0);
+  void zoomBy(double factor);
+  // A click at a pixel: picks the hotspot nearest in angle within pickRadius; follows it if it
+  // is a link, selects it if it is an info hotspot. Returns the hotspot's index in the current
+  // node (before following), or -1 when nothing was picked.
+  int click(double px, double py);
+  // Follows a link hotspot of the current node by id. Returns false (and does nothing) for an
+  // unknown id or an info hotspot (which it selects).
+  bool follow(const std::string& hotspotId);
+  // Goes to a node by id, with the target's own transition and its own view. Throws
+  // std::invalid_argument "unknown node 'x' (did you mean 'y'?)".
+  void goTo(const std::string& nodeId);
+  void advance(double dt);  // seconds, >= 0 (negative or NaN is ignored)
+  void resize(int width, int height);
+
+  // ---- State -------------------------------------------------------------------------------
+  const Tour& tour() const { return *tour_; }
+  int currentNode() const { return target_.node; }  // the node walked to (during a transition too)
+  const TourNode& node() const { return tour_->nodes[target_.node]; }
+  // The current node's camera as the user controls it (no transition zoom).
+  Camera camera() const { return target_.base; }
+  bool inTransition() const { return transition_.has_value(); }
+  double transitionProgress() const;  // 0..1, 1 when none
+  // What is on screen now, faintest first, the current node last.
+  std::vector<SessionLayer> layers() const;
+  std::vector<HotspotOnScreen> hotspotsOnScreen() const;
+  // The hotspot a click at this pixel would pick (-1 none), without acting on it.
+  int pick(double px, double py) const;
+  int selectedHotspot() const { return selected_; }  // the last info hotspot picked, -1 none
+  // For the screen: "loading kitchen...", "kitchen: map failed to load: ...", or "".
+  std::string status() const;
+  const SessionOptions& options() const { return options_; }
+  double time() const { return time_; }  // seconds advanced so far
+
+  // ---- Output ------------------------------------------------------------------------------
+  // Renders what is on screen into `out` (options().width x height): linear HDR, each layer
+  // scaled by its node's exposure (2^EV) and cross-faded by weight before any tone mapping. A
+  // layer whose map failed is left out (the others renormalised); with none left the frame is
+  // black and status() says why.
+  SessionRenderInfo render(const RenderOptions& renderOptions, Frame& out);
+
+ private:
+  struct View {
+    int node = -1;
+    Camera base;  // user-controlled, limited by the node's limits
+  };
+  struct SourceLayer {
+    View view;
+    double weight = 1.0;  // within the source composite
+  };
+  struct Transition {
+    std::vector<SourceLayer> sources;  // what was on screen when it started
+    TransitionSpec spec;
+    double elapsed = 0.0;
+    // Where a zoom-blend zooms towards: a world-frame direction (yaw, pitch), if any.
+    std::optional<std::pair<double, double>> towardsWorld;
+  };
+  struct Animation {
+    bool active = false;
+    double from = 0.0, to = 0.0;  // yaw offset within the arc or plain yaw, pitch, or fov
+    double fromPitch = 0.0, toPitch = 0.0;
+    double elapsed = 0.0, duration = 0.0;
+  };
+
+  const ViewLimits& limitsOf(int node) const { return tour_->nodes[node].limits; }
+  Camera limited(int node, const Camera& c) const;
+  Camera displayed(const View& v, const TransitionFrame& f, bool isTarget) const;
+  TransitionFrame frameNow() const;
+  void startTransition(int target, const Camera& arrival, const TransitionSpec& spec,
+                       std::optional<std::pair<double, double>> towardsWorld);
+  void followIndex(int hotspot);
+  void updateCache();
+  Camera displayedTargetCamera() const;
+
+  std::shared_ptr<const Tour> tour_;
+  NodeCache& cache_;
+  SessionOptions options_;
+  View target_;
+  std::optional<Transition> transition_;
+  Animation look_, zoom_;
+  int selected_ = -1;
+  double time_ = 0.0;
+  Frame scratch_;  // one layer's render during a transition (kept: no per-frame allocation)
+};
+
+}  // namespace occ
