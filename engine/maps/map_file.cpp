@@ -1,0 +1,328 @@
+#include "engine/maps/map_file.hpp"
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfDoubleAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStdIO.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+#include <OpenEXR/ImfVersion.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace occ {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The attribute names of docs/map-format.md.
+constexpr const char* kAttrLayout = "occ:layout";
+constexpr const char* kAttrDelta = "occ:delta";
+constexpr const char* kAttrGuard = "occ:guard";
+constexpr const char* kAttrVersion = "occ:formatVersion";
+constexpr const char* kAttrSource = "occ:source";
+constexpr const char* kAttrCreatedBy = "occ:createdBy";
+
+constexpr int kMaxSide = 1'000'000;  // the geometry module's limit on texels a side
+
+void initExrThreads() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+  });
+}
+
+std::int64_t fileSize(const std::string& path) {
+  std::error_code ec;
+  const auto n = fs::file_size(path, ec);
+  return ec ? -1 : std::int64_t(n);
+}
+
+// Walks the first header's attribute list (name\0 type\0 int32 size, data) before OpenEXR parses
+// it, so that a corrupt size can never make the parser allocate more than the file holds.
+void checkHeaderBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MapError(path + ": cannot be opened for reading");
+  const std::int64_t size = fileSize(path);
+  char magic[8];
+  if (size < 8 || !in.read(magic, 8)) throw MapError(path + ": not an OpenEXR file (too short)");
+  if (!Imf::isImfMagic(magic)) throw MapError(path + ": not an OpenEXR file (bad magic number)");
+  std::int64_t pos = 8;
+  for (int count = 0;; ++count) {
+    if (count > 10000) throw MapError(path + ": corrupt OpenEXR header (too many attributes)");
+    std::string name, type;
+    for (std::string* s : {&name, &type}) {
+      char c;
+      while (in.get(c) && c != '\0') {
+        if (s->size() >= 255) throw MapError(path + ": corrupt OpenEXR header (attribute name too long)");
+        s->push_back(c);
+      }
+      if (!in) throw MapError(path + ": truncated OpenEXR header");
+      pos += std::int64_t(s->size()) + 1;
+      if (s == &name && name.empty()) return;  // end of the header
+    }
+    unsigned char b[4];
+    if (!in.read(reinterpret_cast<char*>(b), 4)) throw MapError(path + ": truncated OpenEXR header");
+    pos += 4;
+    const std::int32_t n = std::int32_t(std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 |
+                                        std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24);
+    if (n < 0 || pos + n > size)
+      throw MapError(path + ": corrupt OpenEXR header (attribute '" + name + "' of " +
+                     std::to_string(n) + " bytes in a file of " + std::to_string(size) + ")");
+    in.seekg(n, std::ios::cur);
+    pos += n;
+  }
+}
+
+template <class A>
+const A* attr(const Imf::Header& h, const char* name) {
+  return h.findTypedAttribute<A>(name);
+}
+
+MapHeader parseHeader(const std::string& path, const Imf::Header& h) {
+  MapHeader out;
+  const Imath::Box2i dw = h.dataWindow();
+  const std::int64_t w = std::int64_t(dw.max.x) - dw.min.x + 1;
+  const std::int64_t hgt = std::int64_t(dw.max.y) - dw.min.y + 1;
+  if (w <= 0 || hgt <= 0) throw MapError(path + ": zero-size image");
+  if (w > kMaxSide || hgt > kMaxSide)
+    throw MapError(path + ": image of " + std::to_string(w) + " x " + std::to_string(hgt) +
+                   " texels is larger than any map (at most 1000000 a side)");
+  out.width = int(w);
+  out.height = int(hgt);
+  out.bytesInMemory = w * hgt * 3 * std::int64_t(sizeof(float));
+
+  const Imf::ChannelList& ch = h.channels();
+  const Imf::Channel* r = ch.findChannel("R");
+  const Imf::Channel* y = ch.findChannel("Y");
+  const Imf::Channel* any = r ? r : y;
+  if (!any) throw MapError(path + ": no R, G, B (or Y) channels");
+  if (ch.findChannel("R") && (!ch.findChannel("G") || !ch.findChannel("B")))
+    throw MapError(path + ": has an R channel but no G or B channel");
+  out.meta.pixelType = any->type == Imf::HALF ? PixelType::Half : PixelType::Float;
+
+  if (const auto* a = attr<Imf::IntAttribute>(h, kAttrVersion)) out.meta.formatVersion = a->value();
+  if (const auto* a = attr<Imf::StringAttribute>(h, kAttrSource)) out.meta.source = a->value();
+  if (const auto* a = attr<Imf::StringAttribute>(h, kAttrCreatedBy)) out.meta.createdBy = a->value();
+
+  const auto* layoutAttr = attr<Imf::StringAttribute>(h, kAttrLayout);
+  if (!layoutAttr) {
+    // A plain EXR: an equirectangular panorama when 2:1 (docs/map-format.md).
+    if (w != 2 * hgt)
+      throw MapError(path + ": not an OCC map (no " + kAttrLayout + " attribute) and not a 2:1 "
+                     "equirectangular image (" + std::to_string(w) + " x " + std::to_string(hgt) + ")");
+    out.layout = Layout::fromWidth(LayoutKind::LatLong, int(w), 0);
+    out.isOccMap = false;
+    out.meta.formatVersion = kMapFormatVersion;
+    return out;
+  }
+  out.isOccMap = true;
+  if (out.meta.formatVersion > kMapFormatVersion)
+    throw MapError(path + ": OCC map format version " + std::to_string(out.meta.formatVersion) +
+                   " is newer than this program's (" + std::to_string(kMapFormatVersion) + ")");
+  const auto kind = parseLayoutKind(layoutAttr->value());
+  if (!kind) throw MapError(path + ": unknown layout '" + layoutAttr->value() + "'");
+  const auto* deltaAttr = attr<Imf::DoubleAttribute>(h, kAttrDelta);
+  const auto* guardAttr = attr<Imf::IntAttribute>(h, kAttrGuard);
+  if (!deltaAttr) throw MapError(path + ": OCC map without an " + kAttrDelta + " attribute");
+  if (!guardAttr) throw MapError(path + ": OCC map without an " + kAttrGuard + " attribute");
+  const double delta = deltaAttr->value();
+  const int guard = guardAttr->value();
+  if (!(delta >= 1e-6 && delta <= 1.0))
+    throw MapError(path + ": " + kAttrDelta + " = " + std::to_string(delta) + " is not in [1e-6, 1]");
+  if (guard < 0 || guard > 64)
+    throw MapError(path + ": " + kAttrGuard + " = " + std::to_string(guard) + " is not in [0, 64]");
+  try {
+    out.layout = Layout::fromDelta(*kind, delta, guard);
+  } catch (const std::exception& e) {
+    throw MapError(path + ": " + e.what());
+  }
+  if (out.layout.width() != w || out.layout.height() != hgt)
+    throw MapError(path + ": image is " + std::to_string(w) + " x " + std::to_string(hgt) +
+                   " but layout " + std::string(layoutName(*kind)) + " with delta " +
+                   std::to_string(delta) + " and guard " + std::to_string(guard) + " needs " +
+                   std::to_string(out.layout.width()) + " x " + std::to_string(out.layout.height()));
+  return out;
+}
+
+std::string what(const std::exception& e) {
+  std::string s = e.what();
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+MapHeader readMapHeader(const std::string& path) {
+  checkHeaderBytes(path);
+  try {
+    Imf::StdIFStream is(path.c_str());
+    char b[8];
+    is.read(b, 8);
+    int version = int(std::uint32_t(std::uint8_t(b[4])) | std::uint32_t(std::uint8_t(b[5])) << 8 |
+                      std::uint32_t(std::uint8_t(b[6])) << 16 | std::uint32_t(std::uint8_t(b[7])) << 24);
+    if (Imf::isNonImage(version)) throw MapError(path + ": a deep OpenEXR file, not an image");
+    Imf::Header h;
+    h.readFrom(is, version);
+    return parseHeader(path, h);
+  } catch (const MapError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw MapError(path + ": corrupt OpenEXR header: " + what(e));
+  }
+}
+
+EnvMap readMap(const std::string& path, std::int64_t maxBytes) {
+  const MapHeader header = readMapHeader(path);
+  if (header.bytesInMemory > maxBytes)
+    throw MapError(path + ": " + std::to_string(header.width) + " x " + std::to_string(header.height) +
+                   " texels need " + std::to_string(header.bytesInMemory >> 20) +
+                   " MiB, more than the budget of " + std::to_string(maxBytes >> 20) + " MiB");
+  initExrThreads();
+  EnvMap map;
+  map.layout = header.layout;
+  map.meta = header.meta;
+  try {
+    Imf::InputFile file(path.c_str(), Imf::globalThreadCount());
+    const Imf::Header& h = file.header();
+    const Imath::Box2i dw = h.dataWindow();
+    if (dw.max.x - dw.min.x + 1 != header.width || dw.max.y - dw.min.y + 1 != header.height)
+      throw MapError(path + ": header changed while reading");
+    map.rgb.assign(std::size_t(header.width) * header.height * 3, 0.0f);
+    // The frame buffer's origin is the data window's corner (which may be anywhere).
+    char* base = reinterpret_cast<char*>(map.rgb.data()) -
+                 (std::ptrdiff_t(dw.min.y) * header.width + dw.min.x) * std::ptrdiff_t(3 * sizeof(float));
+    const std::size_t xs = 3 * sizeof(float), ys = xs * std::size_t(header.width);
+    const bool rgb = h.channels().findChannel("R") != nullptr;
+    Imf::FrameBuffer fb;
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c)
+      fb.insert(rgb ? names[c] : "Y", Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
+    file.setFrameBuffer(fb);
+    if (!file.isComplete()) throw MapError(path + ": truncated OpenEXR file (missing pixel data)");
+    file.readPixels(dw.min.y, dw.max.y);
+  } catch (const MapError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw MapError(path + ": out of memory while reading");
+  } catch (const std::exception& e) {
+    throw MapError(path + ": cannot read pixels (truncated or corrupt file): " + what(e));
+  }
+  return map;
+}
+
+bool samePath(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  const auto ca = fs::weakly_canonical(a, ec);
+  const auto cb = fs::weakly_canonical(b, ec);
+  return !ec && ca == cb;
+}
+
+void writeFileAtomically(const std::string& path,
+                         const std::function<void(const std::string& tmpPath)>& write) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw MapError(path + ": directory " + dir.string() + " does not exist");
+  if (fs::is_directory(target, ec)) throw MapError(path + ": is a directory");
+  // A fresh name beside the target (same file system, so rename is atomic); created with
+  // O_EXCL so two writers never share it, mode 0666 minus the umask like any new file.
+  std::string tmp;
+  for (int attempt = 0;; ++attempt) {
+    std::string name = ".";
+    name += target.filename().string();
+    name += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+    tmp = (dir / name).string();
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0666);
+    if (fd >= 0) {
+      ::close(fd);
+      break;
+    }
+    if (errno != EEXIST || attempt > 100)
+      throw MapError(path + ": cannot create a file in " + dir.string() + ": " + std::strerror(errno));
+  }
+  try {
+    write(tmp);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::error_code ec2;
+    fs::remove(tmp, ec2);
+    throw MapError(path + ": cannot rename the written file into place: " + ec.message());
+  }
+}
+
+void writeMap(const EnvMap& map, const std::string& path) {
+  const int w = map.width(), h = map.height();
+  if (w <= 0 || h <= 0) throw MapError(path + ": cannot write a zero-size map");
+  if (map.rgb.size() != std::size_t(w) * h * 3)
+    throw MapError(path + ": map image holds " + std::to_string(map.rgb.size()) +
+                   " floats, its layout needs " + std::to_string(std::size_t(w) * h * 3));
+  initExrThreads();
+  const bool half = map.meta.pixelType == PixelType::Half;
+  Imf::Header header(w, h);
+  header.compression() = Imf::ZIP_COMPRESSION;
+  const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
+  for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(type));
+  header.insert(kAttrLayout, Imf::StringAttribute(std::string(map.layout.name())));
+  header.insert(kAttrDelta, Imf::DoubleAttribute(map.layout.delta()));
+  header.insert(kAttrGuard, Imf::IntAttribute(map.layout.guard()));
+  header.insert(kAttrVersion, Imf::IntAttribute(kMapFormatVersion));
+  header.insert(kAttrSource, Imf::StringAttribute(map.meta.source));
+  header.insert(kAttrCreatedBy, Imf::StringAttribute(map.meta.createdBy));
+
+  std::vector<Imath::half> halves;
+  if (half) {
+    // Clamped to half's range: the float -> half conversion would make Inf of a bright sun
+    // (chooseMapPixelType picks float for such maps unless the user forces half).
+    halves.resize(map.rgb.size());
+    for (std::size_t k = 0; k < map.rgb.size(); ++k)
+      halves[k] = Imath::half(std::clamp(map.rgb[k], -65504.0f, 65504.0f));
+  }
+  writeFileAtomically(path, [&](const std::string& tmp) {
+    try {
+      Imf::OutputFile file(tmp.c_str(), header, Imf::globalThreadCount());
+      Imf::FrameBuffer fb;
+      const char* names[3] = {"R", "G", "B"};
+      for (int c = 0; c < 3; ++c) {
+        if (half) {
+          fb.insert(names[c], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.data() + c),
+                                         3 * sizeof(Imath::half), 3 * sizeof(Imath::half) * w));
+        } else {
+          fb.insert(names[c],
+                    Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(map.rgb.data() + c)),
+                               3 * sizeof(float), 3 * sizeof(float) * w));
+        }
+      }
+      file.setFrameBuffer(fb);
+      file.writePixels(h);
+    } catch (const std::exception& e) {
+      throw MapError(path + ": cannot write: " + what(e));
+    }
+  });
+}
+
+}  // namespace occ
