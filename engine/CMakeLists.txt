@@ -20,3 +20,17 @@ occ_module(scene DEPS occ_maps yaml-cpp TBB::tbb)
 occ_module(render DEPS occ_maps TBB::tbb Threads::Threads)
 occ_module(tour DEPS occ_render yaml-cpp)
 occ_module(play DEPS occ_tour yaml-cpp)
+
+# The ray caster's hot loop is vectorised with xsimd; AVX2 + FMA when this machine runs them
+# (the target CPU is the one CI runs on), otherwise xsimd's SSE baseline.
+if(TARGET occ_render)
+  find_package(xsimd CONFIG REQUIRED)
+  target_link_libraries(occ_render PRIVATE xsimd)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-mavx2 -mfma")
+  check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1; }" OCC_HAVE_AVX2)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(OCC_HAVE_AVX2)
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/render/raycaster.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  endif()
+endif()
