@@ -1,8 +1,12 @@
 // occ stats: the paper's Table 1 (solid angle per texel) for every layout, and Fig. 11 heatmaps.
 #include "engine/geometry/stats.hpp"
 #include "src/cli.hpp"
+#include "src/cli_picture.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 namespace {
@@ -30,6 +34,58 @@ occ::cli::Register reg{{"stats", "Print the paper's Table 1 (solid angle per tex
                                          "into this folder (the paper's Fig. 11)");
                           return [=] { return run(*delta, *csv, *exact, *heat); };
                         }}};
+
+// Fig. 11: solid angle per texel in one spectrum colour table shared by every layout, so that
+// the pictures compare at a glance; unused texels light grey, the guard band dark grey.
+void writeHeatmaps(double delta, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw occ::cli::Failure(dir + ": cannot create folder (" + ec.message() + ")");
+  double lo = 1e300, hi = 0;
+  std::vector<std::pair<occ::Layout, std::vector<float>>> images;
+  for (occ::LayoutKind k : occ::kAllLayouts) {
+    occ::Layout l = occ::Layout::fromDelta(k, delta);
+    auto img = occ::solidAngleImage(l);
+    for (float v : img)
+      if (!std::isnan(v)) lo = std::min(lo, double(v)), hi = std::max(hi, double(v));
+    images.emplace_back(l, std::move(img));
+  }
+  for (const auto& [layout, img] : images) {
+    const int scale = std::max(1, 640 / layout.width());
+    const int w = layout.width() * scale, h = layout.height() * scale;
+    const int legendH = 70, W = std::max(w, 420) + 20;
+    occ::cli::Canvas c(W, h + legendH + 30);
+    char title[128];
+    std::snprintf(title, sizeof title, "%s: solid angle per texel (sr), delta %g",
+                  std::string(layout.name()).c_str(), delta);
+    c.text(10, 8, title, {0, 0, 0}, 2);
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        const int ti = i / scale, tj = j / scale;
+        const float v = img[std::size_t(tj) * layout.width() + ti];
+        occ::cli::Rgb8 col = !std::isnan(v) ? occ::cli::spectrum((v - lo) / (hi - lo))
+                             : layout.inGuard(ti, tj) ? occ::cli::Rgb8{90, 90, 90}
+                                                      : occ::cli::Rgb8{220, 220, 220};
+        c.set(10 + i, 30 + j, col);
+      }
+    // Legend: the shared colour bar with its range.
+    const int by = 30 + h + 12, bw = 400;
+    for (int i = 0; i < bw; ++i) c.fillRect(10 + i, by, 1, 16, occ::cli::spectrum(double(i) / (bw - 1)));
+    c.frame(10, by, bw, 16, {0, 0, 0});
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6f", lo);
+    c.text(10, by + 22, buf, {0, 0, 0});
+    std::snprintf(buf, sizeof buf, "%.6f", 0.5 * (lo + hi));
+    c.text(10 + bw / 2 - occ::cli::Canvas::textWidth(buf) / 2, by + 22, buf, {0, 0, 0});
+    std::snprintf(buf, sizeof buf, "%.6f", hi);
+    c.text(10 + bw - occ::cli::Canvas::textWidth(buf), by + 22, buf, {0, 0, 0});
+    c.text(10, by + 36, "grey: outside the used region; dark: guard band", {60, 60, 60});
+    const std::string path = (fs::path(dir) / (std::string(layout.name()) + ".png")).string();
+    c.writePng(path);
+    std::fprintf(stderr, "wrote %s\n", path.c_str());
+  }
+}
 
 int run(double delta, bool csv, bool exact, const std::string& heatmapDir) {
   auto rows = occ::table1(delta);
@@ -60,7 +116,7 @@ int run(double delta, bool csv, bool exact, const std::string& heatmapDir) {
         "on the seam at delta = 0.01),\nso we report our counts rather than adjust them. Its "
         "totals (cube 12.573205 > 4 pi) differ by up to 0.007.\n");
   }
-  (void)heatmapDir;
+  if (!heatmapDir.empty()) writeHeatmaps(delta, heatmapDir);
   return 0;
 }
 
