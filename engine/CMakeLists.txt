@@ -24,8 +24,9 @@ occ_module(play DEPS occ_tour yaml-cpp)
 # The ray caster's hot loop is vectorised with xsimd; AVX2 + FMA when this machine runs them
 # (the target CPU is the one CI runs on), otherwise xsimd's SSE baseline.
 if(TARGET occ_render)
-  find_package(xsimd CONFIG REQUIRED)
-  target_link_libraries(occ_render PRIVATE xsimd)
+  # Header-only: its CMake target drags in a link to xtl, which is not installed.
+  find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
+  target_include_directories(occ_render PRIVATE ${XSIMD_INCLUDE_DIR})
   include(CheckCXXSourceRuns)
   set(CMAKE_REQUIRED_FLAGS "-mavx2 -mfma")
   check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1; }" OCC_HAVE_AVX2)

@@ -1,0 +1,170 @@
+// occ render MAP OUT: one view of one map through the OCC ray caster (engine/render), written as
+// a tone-mapped PNG or a linear EXR; with --frames N --report, a timing of the ray cast.
+#include "engine/maps/map_file.hpp"
+#include "engine/render/raycaster.hpp"
+#include "engine/render/tonemap.hpp"
+#include "src/cli.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+struct Args {
+  std::string map, out, size = "1200x800", sampling = "bilinear", tonemap;
+  double yaw = 0, pitch = 0, fov = 90, exposure = occ::kDefaultExposureEv;
+  bool dup = false, report = false, noMip = false, fast = false;
+  int ss = 1, threads = 0, frames = 0;
+};
+
+int run(const Args& a);
+
+std::string lowerExt(const std::string& p) {
+  const auto dot = p.find_last_of('.');
+  if (dot == std::string::npos) return "";
+  std::string e = p.substr(dot + 1);
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e;
+}
+
+bool parseSize(const std::string& s, int& w, int& h) {
+  const auto x = s.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  try {
+    std::size_t n1 = 0, n2 = 0;
+    const long a = std::stol(s.substr(0, x), &n1), b = std::stol(s.substr(x + 1), &n2);
+    if (n1 != x || n2 != s.size() - x - 1 || a < 1 || b < 1 || a > 65536 || b > 65536)
+      return false;
+    w = int(a), h = int(b);
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+occ::cli::Register reg{
+    {"render", "Render one view of a map (any layout) to a PNG (tone-mapped) or EXR (linear)",
+     [](CLI::App& app) {
+       auto a = std::make_shared<Args>();
+       app.add_option("MAP", a->map, "The map: an OCC map file or a 2:1 equirect EXR")
+           ->required();
+       app.add_option("OUT", a->out, "Output image: .png (tone-mapped sRGB) or .exr (linear)")
+           ->required()
+           ->check([](const std::string& p) {
+             const std::string e = lowerExt(p);
+             return e == "png" || e == "exr" ? std::string()
+                                             : p + ": output must end in .png or .exr";
+           });
+       app.add_option("--size", a->size, "Output size WxH")
+           ->capture_default_str()
+           ->check([](const std::string& s) {
+             int w, h;
+             return parseSize(s, w, h) ? std::string()
+                                       : "size '" + s + "' is not WxH (1..65536 each)";
+           });
+       app.add_option("--yaw", a->yaw, "Yaw, degrees right of forward (any value; wrapped)")
+           ->capture_default_str();
+       app.add_option("--pitch", a->pitch, "Pitch, degrees up (clamped to [-90, 90])")
+           ->capture_default_str();
+       app.add_option("--fov", a->fov,
+                      "Horizontal field of view, degrees (clamped to [0.001, 179.9])")
+           ->capture_default_str();
+       app.add_option("--sampling", a->sampling,
+                      "point, u, v (the paper's point sampling and U / V interpolation), "
+                      "bilinear (its UV interpolation) or bicubic (Catmull-Rom)")
+           ->capture_default_str()
+           ->check(CLI::IsMember({"point", "u", "v", "bilinear", "bicubic"}));
+       app.add_flag("--dup", a->dup,
+                    "Pixel duplication (the paper's Table 2): one key ray per 2x2 block");
+       app.add_option("--ss", a->ss, "Rays per pixel on a rotated grid (1 = no supersampling)")
+           ->capture_default_str()
+           ->check(CLI::Range(1, 64));
+       app.add_flag("--no-mipmap", a->noMip,
+                    "Always sample the full-resolution level (aliases when zoomed out)");
+       app.add_flag("--fast-math", a->fast,
+                    "Approximate atan2 and reciprocal square root (adds at most 0.02 texel)");
+       app.add_option("--exposure", a->exposure, "Exposure, EV (radiance times 2^EV)")
+           ->capture_default_str();
+       app.add_option("--tonemap", a->tonemap,
+                      std::string("PNG tone curve: clamp, reinhard or filmic (default ") +
+                          std::string(occ::toneMapName(occ::kDefaultToneMap)) + ")")
+           ->check(CLI::IsMember({"clamp", "reinhard", "filmic"}));
+       app.add_option("--threads", a->threads, "Render threads (0 = all cores)")
+           ->capture_default_str()
+           ->check(CLI::Range(0, 1024));
+       app.add_option("--frames", a->frames,
+                      "With --report: render the view this many times after one warm-up")
+           ->check(CLI::Range(1, 100000));
+       app.add_flag("--report", a->report,
+                    "Print timing of the ray cast (without file output) as a JSON last line: "
+                    "median_ms, min_ms, mpix_per_s, ...");
+       return [a] { return run(*a); };
+     }}};
+
+int run(const Args& a) {
+  occ::cli::requireReadableFile(a.map);
+  int w = 0, h = 0;
+  parseSize(a.size, w, h);
+  occ::Camera cam{a.yaw, a.pitch, a.fov};
+  std::string note;
+  cam = occ::applyLimits(cam, occ::hardLimits(), &note);
+  if (!note.empty()) std::cerr << "occ render: note: " << note << "\n";
+
+  occ::RenderOptions opt;
+  opt.sampling = *occ::parseSampling(a.sampling);
+  opt.pixelDuplication = a.dup;
+  opt.supersamples = a.ss;
+  opt.mipmap = !a.noMip;
+  opt.fastMath = a.fast;
+  opt.threads = a.threads;
+
+  auto map = occ::RenderMap::prepare(occ::readMap(a.map));
+  occ::Frame frame;
+  frame.width = w, frame.height = h;
+  occ::renderFrame(*map, cam, opt, frame);  // also the warm-up of --report
+
+  if (a.report) {
+    const int n = a.frames > 0 ? a.frames : 10;
+    std::vector<double> ms;
+    ms.reserve(std::size_t(n));
+    for (int i = 0; i < n; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      occ::renderFrame(*map, cam, opt, frame);
+      const auto t1 = std::chrono::steady_clock::now();
+      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    std::vector<double> s = ms;
+    std::sort(s.begin(), s.end());
+    const double median = s.size() % 2 ? s[s.size() / 2]
+                                        : 0.5 * (s[s.size() / 2 - 1] + s[s.size() / 2]);
+    const double mpix = double(w) * h / 1e6 / (median / 1e3);
+    std::printf(
+        "{\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f, \"mpix_per_s\": %.2f, "
+        "\"frames\": %d, \"width\": %d, \"height\": %d, \"layout\": \"%s\", \"delta\": %.9g, "
+        "\"sampling\": \"%s\", \"dup\": %s, \"ss\": %d, \"mipmap\": %s, \"mip_level\": %d, "
+        "\"fast_math\": %s, \"threads\": %d}\n",
+        median, s.front(), s.back(), mpix, n, w, h, std::string(map->layout().name()).c_str(),
+        map->layout().delta(), std::string(occ::samplingName(opt.sampling)).c_str(),
+        opt.pixelDuplication ? "true" : "false", opt.supersamples, opt.mipmap ? "true" : "false",
+        occ::mipLevelFor(*map, cam, opt, w, h), opt.fastMath ? "true" : "false",
+        a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency()));
+  }
+
+  const std::string ext = lowerExt(a.out);
+  if (ext == "exr") {
+    occ::writeFrameExr(frame, a.exposure, a.out);
+  } else {
+    const occ::ToneMap tm =
+        a.tonemap.empty() ? occ::kDefaultToneMap : *occ::parseToneMap(a.tonemap);
+    occ::writeFramePng(frame, a.exposure, tm, a.out);
+  }
+  return 0;
+}
+
+}  // namespace
