@@ -36,7 +36,7 @@ std::string_view severityName(Severity s);  // "error" / "warning"
 std::string joinDiagnostics(const std::vector<Diagnostic>& ds);
 bool hasErrors(const std::vector<Diagnostic>& ds);
 
-// Edit distance (Levenshtein) between two strings, for "did you mean" suggestions.
+// Edit distance (Levenshtein with adjacent transpositions, case-insensitive) between two strings, for "did you mean" suggestions.
 int editDistance(std::string_view a, std::string_view b);
 // The candidate nearest to `word` when it is plausibly a typo of it (distance at most 1 for
 // short words, at most a third of the length otherwise); empty when none is close.

@@ -641,6 +641,11 @@ TourLoad parseTour(std::string_view text, const std::string& path, const TourLoa
     p.error(m, "yaml", e.msg);
   }
   out.diagnostics = std::move(p.diags);
+  // In file order, as a compiler reports: the checks run in passes, the reader reads top down.
+  std::stable_sort(out.diagnostics.begin(), out.diagnostics.end(),
+                   [](const Diagnostic& a, const Diagnostic& b) {
+                     return a.line != b.line ? a.line < b.line : a.column < b.column;
+                   });
   return out;
 }
 
