@@ -1,0 +1,94 @@
+// The virtual line camera of the paper's Section 3.1.1, generalised to every layout: instead of
+// sweeping a camera around the Y and Z axes and keeping its centre strip, cast the ray of each
+// texel directly (the strip's columns are exactly those rays), guard band included.
+#include "engine/scene/scene.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <thread>
+
+namespace occ {
+
+namespace {
+
+constexpr float kHalfMax = 65504.0f;
+
+std::string formatPosition(const Vec3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", p.x, p.y, p.z);
+  return buf;
+}
+
+}  // namespace
+
+bool validSupersamples(int n) {
+  if (n < 1 || n > kMaxSupersamples) return false;
+  const int s = int(std::lround(std::sqrt(double(n))));
+  return s * s == n;
+}
+
+EnvMap renderMap(const Scene& scene, const Vec3d& origin, const Layout& layout, int supersamples,
+                 const ProgressFn& progress) {
+  if (!validSupersamples(supersamples))
+    throw std::invalid_argument("supersamples must be a square from 1 to 256 (1, 4, 9, 16, ...), not " +
+                                std::to_string(supersamples));
+  EnvMap map = EnvMap::allocate(layout);
+  const int W = layout.width(), H = layout.height();
+  const int s = int(std::lround(std::sqrt(double(supersamples))));
+  // The fixed stratified pattern: the centres of an s x s grid on the texel's square footprint
+  // in pixel coordinates (s = 1: the texel centre, as Layout::texelDirection).
+  double offsets[16];
+  for (int k = 0; k < s; ++k) offsets[k] = (k + 0.5) / s;
+  const double weight = 1.0 / (s * s);
+
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> rowsDone{0};
+  float* out = map.rgb.data();
+
+  // One dispatch to the concrete mapping, outside the per-texel loop (Layout::visit).
+  layout.visit([&](const auto& mapping) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, H, 4), [&](const tbb::blocked_range<int>& rows) {
+      for (int j = rows.begin(); j < rows.end(); ++j) {
+        float* row = out + std::size_t(j) * W * 3;
+        for (int i = 0; i < W; ++i) {
+          double r = 0, g = 0, b = 0;
+          for (int sy = 0; sy < s; ++sy) {
+            for (int sx = 0; sx < s; ++sx) {
+              const Vec3d d = mapping.direction(i + offsets[sx], j + offsets[sy]);
+              const glm::vec3 L = radiance(scene, origin, d);
+              r += L.r, g += L.g, b += L.b;
+            }
+          }
+          row[3 * i + 0] = float(r * weight);
+          row[3 * i + 1] = float(g * weight);
+          row[3 * i + 2] = float(b * weight);
+        }
+      }
+      const int done = rowsDone.fetch_add(int(rows.size())) + int(rows.size());
+      if (progress && std::this_thread::get_id() == caller) progress(double(done) / H);
+    });
+  });
+  if (progress) progress(1.0);
+
+  const float peak = map.rgb.empty() ? 0.0f : *std::max_element(map.rgb.begin(), map.rgb.end());
+  // Half would turn the sun and the lamps (up to 1e5) into infinity: keep float then.
+  map.meta.pixelType = peak > kHalfMax ? PixelType::Float : PixelType::Half;
+  map.meta.source = scene.file + "#" + formatPosition(origin);
+  map.meta.createdBy = "occ synth";
+  return map;
+}
+
+EnvMap renderViewpoint(const Scene& scene, const Viewpoint& viewpoint, const Layout& layout,
+                       int supersamples, const ProgressFn& progress) {
+  EnvMap map = renderMap(scene, viewpoint.position, layout, supersamples, progress);
+  map.meta.source = scene.file + "#" + viewpoint.name;
+  return map;
+}
+
+}  // namespace occ

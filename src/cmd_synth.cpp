@@ -1,0 +1,169 @@
+// occ synth SCENE.yaml OUTDIR: renders the OCC map of every viewpoint of a synthetic scene
+// (engine/scene, docs/scene-format.md) into OUTDIR/<viewpoint>.exr: the ground truth whose exact
+// radiance function the engine also has.
+#include "engine/maps/map_file.hpp"
+#include "engine/scene/scene.hpp"
+#include "src/cli.hpp"
+#include "src/cli_progress.hpp"
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+// The house renders in seconds at this size on two cores (docs/scene-format.md).
+constexpr int kDefaultWidth = 2048;
+constexpr int kDefaultSupersamples = 4;
+
+struct Args {
+  std::string scene, outDir, layout = "cross";
+  double delta = 0;
+  int width = 0, ss = kDefaultSupersamples, threads = 0;
+  std::vector<std::string> viewpoints;
+  bool list = false;
+};
+
+int run(const Args& a);
+
+occ::cli::Register reg{
+    {"synth", "Render the OCC maps of a synthetic scene's viewpoints (the exact ground truth)",
+     [](CLI::App& app) {
+       auto a = std::make_shared<Args>();
+       app.add_option("SCENE", a->scene, "The scene file (YAML, docs/scene-format.md)")->required();
+       app.add_option("OUTDIR", a->outDir,
+                      "Folder for the maps, one <viewpoint>.exr each (created if missing)");
+       app.add_option("--layout", a->layout,
+                      "Map layout: cross, clover, octahedral, cross-ea, latlong or cube")
+           ->capture_default_str()
+           ->check([](const std::string& s) {
+             return occ::parseLayoutKind(s) ? std::string()
+                                            : "unknown layout '" + s +
+                                                  "' (cross, clover, octahedral, cross-ea, "
+                                                  "latlong, cube)";
+           });
+       auto* delta = app.add_option("--delta", a->delta,
+                                    "Angular texel size at the equator, radians")
+                         ->check(CLI::Range(1e-4, 0.5));
+       app.add_option("--width", a->width,
+                      "Texels around the equator: delta = 2 pi / N (default " +
+                          std::to_string(kDefaultWidth) + ")")
+           ->check(CLI::Range(16, 32768))
+           ->excludes(delta);
+       app.add_option("--ss", a->ss,
+                      "Rays per texel on a fixed stratified grid: a square (1 = the texel "
+                      "centre, 4, 9, 16, ...)")
+           ->capture_default_str()
+           ->check([](const std::string& s) {
+             try {
+               return occ::validSupersamples(std::stoi(s))
+                          ? std::string()
+                          : "--ss must be a square from 1 to 256 (1, 4, 9, 16, ...), not " + s;
+             } catch (...) {
+               return "--ss must be an integer, not " + s;
+             }
+           });
+       app.add_option("--viewpoint", a->viewpoints,
+                      "Render only these viewpoints (repeatable; default: all)");
+       app.add_option("--threads", a->threads, "Render threads (0 = all cores)")
+           ->capture_default_str()
+           ->check(CLI::Range(0, 1024));
+       app.add_flag("--list", a->list, "List the scene's viewpoints and exit");
+       // OUTDIR is required unless --list: checked while parsing, so a miss is a usage error (2).
+       app.callback([a] {
+         if (!a->list && a->outDir.empty()) throw CLI::RequiredError("OUTDIR");
+       });
+       return [a] { return run(*a); };
+     }}};
+
+std::string knownViewpoints(const occ::Scene& s) {
+  std::string k;
+  for (const auto& v : s.viewpoints) k += (k.empty() ? "" : ", ") + v.name;
+  return k.empty() ? "the scene has none" : "known: " + k;
+}
+
+int run(const Args& a) {
+  occ::cli::requireReadableFile(a.scene);
+  occ::Scene scene;
+  try {
+    scene = occ::loadScene(a.scene);
+  } catch (const occ::SceneError& e) {
+    for (const auto& p : e.problems()) std::cerr << p << "\n";
+    const std::size_t n = e.problems().size();
+    throw occ::cli::Failure(a.scene + ": " + std::to_string(n) + (n == 1 ? " problem" : " problems") +
+                            " in the scene file");
+  }
+
+  if (a.list) {
+    for (const auto& v : scene.viewpoints)
+      std::printf("%-12s %-36s [%g, %g, %g]\n", v.name.c_str(), ("\"" + v.title + "\"").c_str(),
+                  v.position.x, v.position.y, v.position.z);
+    return 0;
+  }
+
+  std::vector<const occ::Viewpoint*> todo;
+  if (a.viewpoints.empty()) {
+    for (const auto& v : scene.viewpoints) todo.push_back(&v);
+  } else {
+    for (const auto& name : a.viewpoints) {
+      const occ::Viewpoint* v = occ::findViewpoint(scene, name);
+      if (!v)
+        throw occ::cli::Failure(a.scene + ": no viewpoint '" + name + "' (" +
+                                knownViewpoints(scene) + ")");
+      todo.push_back(v);
+    }
+  }
+  if (todo.empty()) throw occ::cli::Failure(a.scene + ": the scene has no viewpoints to render");
+
+  const occ::LayoutKind kind = *occ::parseLayoutKind(a.layout);
+  const occ::Layout layout = a.delta > 0 ? occ::Layout::fromDelta(kind, a.delta)
+                             : occ::Layout::fromWidth(kind, a.width > 0 ? a.width : kDefaultWidth,
+                                                      occ::defaultGuard(kind));
+
+  std::error_code ec;
+  std::filesystem::create_directories(a.outDir, ec);
+  if (!std::filesystem::is_directory(a.outDir))
+    throw occ::cli::Failure(a.outDir + ": cannot create the output folder" +
+                            (ec ? " (" + ec.message() + ")" : std::string()));
+
+  std::optional<tbb::global_control> limit;
+  if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, a.threads);
+
+  std::printf("%s: %zu viewpoint%s, %s %dx%d (delta %.6g rad, guard %d), %d ray%s a texel\n",
+              a.scene.c_str(), todo.size(), todo.size() == 1 ? "" : "s", a.layout.c_str(),
+              layout.width(), layout.height(), layout.delta(), layout.guard(), a.ss,
+              a.ss == 1 ? "" : "s");
+  double totalSeconds = 0, totalRays = 0;
+  for (const occ::Viewpoint* v : todo) {
+    const std::string out = (std::filesystem::path(a.outDir) / (v->name + ".exr")).string();
+    const auto t0 = std::chrono::steady_clock::now();
+    occ::EnvMap map;
+    {
+      occ::cli::ProgressBar bar("synth " + v->name);
+      map = occ::renderViewpoint(scene, *v, layout, a.ss, bar.fn());
+      bar.finish();
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    occ::writeMap(map, out);
+    float peak = 0;
+    for (float x : map.rgb) peak = std::max(peak, x);
+    const double rays = double(layout.texelCount()) * a.ss;
+    totalSeconds += seconds;
+    totalRays += rays;
+    std::printf("%-12s %s  %.1f Mrays in %.2f s = %.2f Mrays/s, max %.6g, %s\n", v->name.c_str(),
+                out.c_str(), rays / 1e6, seconds, rays / 1e6 / seconds, peak,
+                map.meta.pixelType == occ::PixelType::Float ? "float" : "half");
+  }
+  std::printf("total: %.1f Mrays in %.2f s = %.2f Mrays/s\n", totalRays / 1e6, totalSeconds,
+              totalRays / 1e6 / totalSeconds);
+  return 0;
+}
+
+}  // namespace
