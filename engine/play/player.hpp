@@ -1,0 +1,132 @@
+// Plays a script (engine/play/script.hpp) in a tour session: the step runner shared by `occ play`
+// (headless, step by step) and `occ view --script` (one frame at a time, in a window).
+//
+// Deterministic: playback time advances only in fixed steps of 1 / fps (Session::advance), and
+// before every render the player waits for every map on screen, so a frame never depends on how
+// fast a background load was. The engine prints nothing: each step's outcome is a StepResult,
+// the caller reports it.
+#pragma once
+
+#include "engine/maps/env_map.hpp"
+#include "engine/play/script.hpp"
+#include "engine/render/raycaster.hpp"
+#include "engine/tour/node_cache.hpp"
+#include "engine/tour/session.hpp"
+#include "engine/tour/tour.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace occ {
+
+// Playing cannot start: the tour or one of its maps does not load. The message names the file
+// (and line) concerned, one problem a line.
+struct PlayError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct PlayOptions {
+  std::string outDir;                  // snapshots and recordings; empty: the script's folder
+  std::optional<std::string> quality;  // overrides the script's (occ::qualityPreset names)
+  int threads = 0;                     // render threads, 0 = all cores
+  // expect_image writes the frame as its golden (EXR) instead of comparing (tools/update_goldens.sh).
+  bool updateGoldens = false;
+};
+
+struct StepResult {
+  int index = -1;  // into Script::steps
+  bool ok = true;
+  // Playback cannot go on after this step (a failed action such as following an unknown
+  // hotspot, a map that failed to load, a file that could not be written). A failed expectation
+  // is not fatal: expectations change nothing, so later steps still mean what they say.
+  bool fatal = false;
+  // ok: the state after the step ("hall yaw 75.0 pitch -5.0 fov 60.0"); failed: what was
+  // expected and what was seen, one line.
+  std::string message;
+  std::vector<std::string> written;  // files written by the step (frames, snapshots, diffs)
+  std::optional<double> rmse;        // expect_image
+  int framesRendered = 0;
+  double time = 0.0;  // playback time when the step ended
+};
+
+// A snapshot kept for a contact sheet: tone-mapped 8-bit sRGB, as the PNG would show it.
+struct SnapshotImage {
+  std::string path;   // the file written
+  std::string label;  // "hall-door.png (hall)"
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb8;
+};
+
+// The tour, node cache and session a script plays in.
+struct Playback {
+  std::shared_ptr<const Tour> tour;
+  std::unique_ptr<NodeCache> cache;
+  std::unique_ptr<Session> session;
+};
+// Loads the script's tour, checks every map's header (so a missing or corrupt map fails before
+// the first step) and starts a session of the script's size. Throws PlayError.
+std::unique_ptr<Playback> openPlayback(const Script& script);
+
+class Player {
+ public:
+  // `script`, `session` and `cache` (the session's node cache) must outlive the player. The
+  // session should be fresh (at the tour's start); the player resizes it to the script's size.
+  Player(const Script& script, Session& session, NodeCache& cache, PlayOptions options = {});
+  // The same in a Playback from openPlayback().
+  Player(const Script& script, Playback& playback, PlayOptions options = {})
+      : Player(script, *playback.session, *playback.cache, std::move(options)) {}
+
+  const Script& script() const { return script_; }
+  bool done() const;
+  int nextStep() const { return current_; }  // index of the step to run (or running)
+  double time() const { return session_.time(); }
+  const RenderOptions& renderOptions() const { return render_; }
+
+  // Runs the next step to its end: a timed step (look, zoom, wait, record) advances playback
+  // frame by frame for its duration rounded to whole frames. `progress` gets the fraction done
+  // of a recording. Call only when !done().
+  StepResult runStep(const ProgressFn& progress = {});
+
+  // At most one frame (1 / fps) of playback, for a viewer that shows every frame: runs steps that
+  // take no time at once, then one frame of the current timed step. Returns the steps that
+  // finished in this call (possibly none).
+  std::vector<StepResult> advanceFrame();
+
+  // The last frame the player rendered (snapshot, record, expect_pixel, expect_image), linear
+  // HDR; empty before the first.
+  const Frame& frame() const { return frame_; }
+  const std::vector<SnapshotImage>& snapshots() const { return snapshots_; }
+
+ private:
+  void begin();
+  void frameOfStep();
+  StepResult finish();
+  bool renderNow(StepResult& r);
+  std::string outPath(const std::string& relative) const;
+  std::string stateLine() const;
+  int framesFor(double seconds) const;
+
+  const Script& script_;
+  Session& session_;
+  NodeCache& cache_;
+  PlayOptions options_;
+  RenderOptions render_;
+  Frame frame_;
+  std::vector<SnapshotImage> snapshots_;
+  int current_ = 0;
+  bool started_ = false;  // the current step has begun
+  int framesLeft_ = 0;    // of the current timed step
+  int frameNumber_ = 0;   // of the current recording
+  int framesTotal_ = 0;
+  bool stopped_ = false;  // after a fatal step
+  StepResult pending_;    // the current step's result while it runs
+  ProgressFn progress_;
+  // The goal of a blocking look/zoom, landed on exactly when its frames are done.
+  std::optional<Camera> landing_;
+};
+
+}  // namespace occ
