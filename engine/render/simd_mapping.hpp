@@ -152,7 +152,10 @@ inline void toPixel(const CloverMapping& m, const V& x, const V& y, const V& z, 
 // LatLongMapping::toPixel.
 template <bool Fast, class V>
 inline void toPixel(const LatLongMapping& m, const V& x, const V& y, const V& z, V& px, V& py) {
-  const V lambda = vatan2f<Fast>(x, -z);
+  // At the poles x = z = 0, where xsimd's atan2(0, -0) is NaN (std::atan2 gives pi): any
+  // longitude is right there, take 0.
+  V lambda = vatan2f<Fast>(x, -z);
+  lambda = vsel(lambda == lambda, lambda, V(0.0f));
   const V phi = vatan2f<Fast>(y, vsqrt(x * x + z * z));
   px = V(float(m.G)) + (lambda * V(float(1.0 / kTwoPi)) + V(0.5f)) * V(float(m.W));
   py = V(float(m.G)) + (V(0.5f) - phi * V(float(1.0 / kPi))) * V(float(m.H));
