@@ -71,7 +71,10 @@ occ::cli::Register reg{
              }
            });
        app.add_option("--viewpoint", a->viewpoints,
-                      "Render only these viewpoints (repeatable; default: all)");
+                      "Render only this viewpoint (repeatable, or NAME,NAME; default: all)")
+           ->expected(1)  // one name per occurrence: `--viewpoint hall OUTDIR` keeps OUTDIR
+           ->allow_extra_args(false)
+           ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
        app.add_option("--threads", a->threads, "Render threads (0 = all cores)")
            ->capture_default_str()
            ->check(CLI::Range(0, 1024));
@@ -112,7 +115,14 @@ int run(const Args& a) {
   if (a.viewpoints.empty()) {
     for (const auto& v : scene.viewpoints) todo.push_back(&v);
   } else {
-    for (const auto& name : a.viewpoints) {
+    std::vector<std::string> names;
+    for (const auto& arg : a.viewpoints) {  // NAME,NAME,...
+      std::size_t start = 0;
+      for (std::size_t comma; (comma = arg.find(',', start)) != std::string::npos; start = comma + 1)
+        names.push_back(arg.substr(start, comma - start));
+      names.push_back(arg.substr(start));
+    }
+    for (const auto& name : names) {
       const occ::Viewpoint* v = occ::findViewpoint(scene, name);
       if (!v)
         throw occ::cli::Failure(a.scene + ": no viewpoint '" + name + "' (" +
