@@ -3,6 +3,7 @@
 // so a user fixes a file in one round rather than one error at a time.
 #include "engine/scene/scene.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -542,7 +543,9 @@ Scene parseScene(const std::string& text, const std::string& file) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    rd.problem(e.mark, "malformed YAML: " + e.msg);
+    // yaml-cpp 0.7 stops runaway nesting with DeepRecursion but gives it the message "bad file".
+    const bool deep = dynamic_cast<const YAML::DeepRecursion*>(&e) != nullptr;
+    rd.problem(e.mark, deep ? std::string("malformed YAML: nested too deeply") : "malformed YAML: " + e.msg);
     throw SceneError(rd.problems);
   }
   if (!root || root.IsNull()) {

@@ -1,5 +1,6 @@
 #include "engine/tour/tour.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -629,7 +630,9 @@ TourLoad parseTour(std::string_view text, const std::string& path, const TourLoa
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
     const SourceMark m = e.mark.is_null() ? SourceMark{} : SourceMark{e.mark.line + 1, e.mark.column + 1};
-    p.error(m, "yaml", "not valid YAML: " + e.msg);
+    // yaml-cpp 0.7 stops runaway nesting with DeepRecursion but gives it the message "bad file".
+    const bool deep = dynamic_cast<const YAML::DeepRecursion*>(&e) != nullptr;
+    p.error(m, "yaml", deep ? std::string("not valid YAML: nested too deeply") : "not valid YAML: " + e.msg);
     out.diagnostics = std::move(p.diags);
     return out;
   }
