@@ -650,16 +650,15 @@ class Parser {
         if (std::find(hotspots.begin(), hotspots.end(), h.id) == hotspots.end())
           hotspots.push_back(h.id);
     }
-    auto check = [&](const IdUse& u, const std::vector<std::string>& ids, const char* kind,
-                     const char* where) {
+    auto check = [&](const IdUse& u, const std::vector<std::string>& ids, const char* phrase) {
       if (std::find(ids.begin(), ids.end(), u.id) != ids.end()) return;
-      std::string msg = u.what + ": " + where + " has no " + kind + " '" + u.id + "'";
+      std::string msg = u.what + ": " + phrase + " '" + u.id + "'";
       const std::string near = nearestWord(u.id, ids);
       if (!near.empty()) msg += " (did you mean '" + near + "'?)";
       error(u.mark, "unknown-id", msg);
     };
-    for (const auto& u : nodeUses) check(u, nodes, "node", "the tour");
-    for (const auto& u : hotspotUses) check(u, hotspots, "hotspot", "no node of the tour");
+    for (const auto& u : nodeUses) check(u, nodes, "the tour has no node");
+    for (const auto& u : hotspotUses) check(u, hotspots, "no node of the tour has a hotspot");
   }
 
  private:
