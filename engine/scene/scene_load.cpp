@@ -111,8 +111,11 @@ class Reader {
     switch (n.Type()) {
       case YAML::NodeType::Null:
         return "empty";
-      case YAML::NodeType::Scalar:
-        return "'" + n.Scalar() + "'";
+      case YAML::NodeType::Scalar: {
+        // A message quotes at most a line's worth of a (maybe 10 MB) scalar.
+        const std::string& s = n.Scalar();
+        return "'" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "'";
+      }
       case YAML::NodeType::Sequence:
         return "a list";
       case YAML::NodeType::Map:
@@ -340,11 +343,13 @@ struct Loader {
   }
 
   void room(const YAML::Node& n) {
-    if (!rd.checkMap(n, "a room", {"id", "title", "min", "max", "floor", "ceiling", "walls",
-                                   "exterior", "openings"}))
+    // Name the room in every message about it, also those about its unknown keys.
+    std::string what = "a room";
+    if (n.IsMap() && n["id"] && n["id"].IsScalar()) what = "room '" + n["id"].Scalar() + "'";
+    if (!rd.checkMap(n, what, {"id", "title", "min", "max", "floor", "ceiling", "walls",
+                               "exterior", "openings"}))
       return;
     Room r;
-    std::string what = "a room";
     if (!n["id"]) {
       rd.missing(n, what, "id");
     } else if (rd.string(n["id"], "room id", r.id)) {
@@ -502,10 +507,12 @@ struct Loader {
       return;
     }
     for (const YAML::Node& v : n) {
-      if (!rd.checkMap(v, "a viewpoint", {"name", "title", "position"})) continue;
+      std::string what = "a viewpoint";
+      if (v.IsMap() && v["name"] && v["name"].IsScalar())
+        what = "viewpoint '" + v["name"].Scalar() + "'";
+      if (!rd.checkMap(v, what, {"name", "title", "position"})) continue;
       Viewpoint vp;
       bool ok = true;
-      std::string what = "a viewpoint";
       if (!v["name"]) {
         rd.missing(v, what, "name");
         ok = false;

@@ -71,7 +71,7 @@ TEST(SceneLoad, MinimalSceneLoadsWithDerivedFaces) {
 
 TEST(SceneLoad, UnknownKeySuggestsTheNearestKnownKey) {
   const auto p = problemsOf("rooms:\n  - id: a\n    minn: [0, 0, 0]\n    max: [1, 1, 1]\n");
-  EXPECT_TRUE(contains(p, "s.yaml:3:5: unknown key 'minn' in a room: did you mean 'min'?"))
+  EXPECT_TRUE(contains(p, "s.yaml:3:5: unknown key 'minn' in room 'a': did you mean 'min'?"))
       << joined(p);
   EXPECT_TRUE(contains(p, "s.yaml:2:5: room 'a' needs 'min'")) << joined(p);
   EXPECT_EQ(p.size(), 2u) << joined(p);

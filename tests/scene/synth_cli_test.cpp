@@ -1,0 +1,127 @@
+// `occ synth` end to end: the maps it writes are the engine's renderViewpoint, bit for bit (float
+// maps), with the self-describing attributes; problems give exit 1 with FILE:LINE:COLUMN lines,
+// usage errors exit 2. Skipped when the occ binary has not been built.
+#include "engine/maps/map_file.hpp"
+#include "engine/scene/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kTmp = std::string(OCC_TEST_TMP) + "/synth_cli";
+
+// A small scene whose maps are float (a sun of 1e5 large enough for coarse texel centres).
+constexpr const char* kScene = R"(
+sky: {sun: {yaw: 0, pitch: 5, diameter: 30, radiance: 100000}}
+materials:
+  chk: {texture: checker, color: 0.8, color2: 0.2, size: 0.4}
+rooms:
+  - id: room
+    min: [0, 0, 0]
+    max: [4, 3, 4]
+    walls: chk
+    openings:
+      - {wall: north, type: window, center: 2, width: 3, sill: 0.2, height: 2.6}
+viewpoints:
+  - {name: a, position: [2, 1.6, 2]}
+  - {name: b, position: [1, 1.2, 3]}
+)";
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result occ(const std::string& args) {
+  const std::string out = kTmp + "/stdout.txt", err = kTmp + "/stderr.txt";
+  const std::string cmd = std::string("'") + OCC_BINARY + "' " + args + " >'" + out + "' 2>'" + err + "'";
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+}
+
+class SynthCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(OCC_BINARY)) GTEST_SKIP() << "occ not built: " << OCC_BINARY;
+    fs::remove_all(kTmp);
+    fs::create_directories(kTmp);
+    std::ofstream(kTmp + "/scene.yaml") << kScene;
+  }
+};
+
+TEST_F(SynthCli, WritesEveryViewpointAsTheEngineRendersIt) {
+  const Result r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/maps' --width 48 --ss 4 --layout octahedral");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const occ::Scene scene = occ::loadScene(kTmp + "/scene.yaml");
+  const occ::Layout layout = occ::Layout::fromWidth(occ::LayoutKind::Octahedral, 48,
+                                                    occ::defaultGuard(occ::LayoutKind::Octahedral));
+  for (const char* name : {"a", "b"}) {
+    const std::string path = kTmp + "/maps/" + name + ".exr";
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const occ::EnvMap got = occ::readMap(path);
+    const occ::EnvMap want = occ::renderViewpoint(scene, *occ::findViewpoint(scene, name), layout, 4);
+    EXPECT_TRUE(got.layout == want.layout) << name;
+    EXPECT_EQ(got.meta.pixelType, occ::PixelType::Float) << name;
+    EXPECT_EQ(got.meta.source, kTmp + "/scene.yaml#" + name);
+    EXPECT_EQ(got.meta.createdBy, "occ synth");
+    EXPECT_EQ(got.rgb, want.rgb) << name;
+  }
+  EXPECT_NE(r.out.find("a "), std::string::npos) << r.out;
+}
+
+TEST_F(SynthCli, OneViewpointOnly) {
+  const Result r = occ("synth '" + kTmp + "/scene.yaml' --viewpoint b '" + kTmp + "/one' --width 32 --ss 1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(kTmp + "/one/b.exr"));
+  EXPECT_FALSE(fs::exists(kTmp + "/one/a.exr"));
+}
+
+TEST_F(SynthCli, SceneProblemsExitOneWithPositions) {
+  std::ofstream(kTmp + "/bad.yaml") << "rooms:\n  - id: r\n    mni: [0, 0, 0]\n";
+  const Result r = occ("synth '" + kTmp + "/bad.yaml' '" + kTmp + "/x'");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(kTmp + "/bad.yaml:3:5: unknown key 'mni' in room 'r': did you mean 'min'?"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("occ synth: " + kTmp + "/bad.yaml: 3 problems in the scene file"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(kTmp + "/x"));
+}
+
+TEST_F(SynthCli, UnknownViewpointExitsOneAndUsageErrorsExitTwo) {
+  Result r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --viewpoint c --width 32");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("no viewpoint 'c' (known: a, b)"), std::string::npos) << r.err;
+  r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --ss 3");
+  EXPECT_EQ(r.status, 2) << r.err;
+  r = occ("synth '" + kTmp + "/scene.yaml'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --layout hexagon");
+  EXPECT_EQ(r.status, 2) << r.err;
+  r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --width 64 --delta 0.1");
+  EXPECT_EQ(r.status, 2) << r.err;
+  r = occ("synth '" + kTmp + "/scene.yaml' --list");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("a "), std::string::npos);
+  EXPECT_NE(r.out.find("[1, 1.2, 3]"), std::string::npos) << r.out;
+}
+
+}  // namespace
