@@ -40,6 +40,13 @@ struct EnvMap {
   }
 };
 
+// Like EnvMap::allocate, but asks the kernel for transparent huge pages for a large image:
+// filling a fresh 500 MB image 4 KiB page by page costs seconds on some virtual machines
+// (engine/maps/env_map.cpp). Zero-filled like EnvMap::allocate.
+EnvMap allocateEnvMap(const Layout& layout);
+// The same for any float buffer: v holds n zeros afterwards.
+void resizeZeroed(std::vector<float>& v, std::size_t n);
+
 // Called with the fraction done, in [0, 1], from the calling thread; may be empty.
 using ProgressFn = std::function<void(double)>;
 

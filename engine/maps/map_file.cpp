@@ -189,6 +189,14 @@ MapHeader readMapHeader(const std::string& path) {
   }
 }
 
+bool isOccMapFile(const std::string& path) {
+  try {
+    return readMapHeader(path).isOccMap;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 EnvMap readMap(const std::string& path, std::int64_t maxBytes) {
   const MapHeader header = readMapHeader(path);
   if (header.bytesInMemory > maxBytes)
@@ -205,7 +213,7 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes) {
     const Imath::Box2i dw = h.dataWindow();
     if (dw.max.x - dw.min.x + 1 != header.width || dw.max.y - dw.min.y + 1 != header.height)
       throw MapError(path + ": header changed while reading");
-    map.rgb.assign(std::size_t(header.width) * header.height * 3, 0.0f);
+    resizeZeroed(map.rgb, std::size_t(header.width) * header.height * 3);
     // The frame buffer's origin is the data window's corner (which may be anywhere).
     char* base = reinterpret_cast<char*>(map.rgb.data()) -
                  (std::ptrdiff_t(dw.min.y) * header.width + dw.min.x) * std::ptrdiff_t(3 * sizeof(float));

@@ -38,6 +38,10 @@ struct MapHeader {
 // image size.
 MapHeader readMapHeader(const std::string& path);
 
+// True when path is an OpenEXR file carrying an occ:layout attribute (an OCC map); false for
+// any other file, also a corrupt one (reading it then gives the precise error). Never throws.
+bool isOccMapFile(const std::string& path);
+
 // Reads a whole map of any layout. Refuses (before allocating) images whose float RGB form
 // would exceed maxBytes. NaN/Inf texels are read as they are (see sanitizeTexels).
 EnvMap readMap(const std::string& path, std::int64_t maxBytes = kDefaultMaxMapBytes);

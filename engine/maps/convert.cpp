@@ -1,0 +1,682 @@
+#include "engine/maps/convert.hpp"
+
+#include <OpenImageIO/imageio.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <thread>
+
+namespace occ {
+
+namespace {
+
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+void checkImage(const EnvMap& m, const char* what) {
+  if (m.width() <= 0 || m.height() <= 0 || m.rgb.size() != std::size_t(m.layout.texelCount()) * 3)
+    throw std::invalid_argument(std::string(what) + ": map image does not match its layout");
+}
+
+// Calls progress(fraction) from the thread that started the parallel work only: the contract of
+// ProgressFn (engine/maps/env_map.hpp).
+class ProgressCounter {
+ public:
+  ProgressCounter(const ProgressFn& fn, std::int64_t total)
+      : fn_(fn), total_(std::max<std::int64_t>(1, total)), caller_(std::this_thread::get_id()) {}
+  void add(std::int64_t n) {
+    const std::int64_t done = done_ += n;
+    if (fn_ && std::this_thread::get_id() == caller_) fn_(double(done) / double(total_));
+  }
+  void finish() {
+    if (fn_) fn_(1.0);
+  }
+
+ private:
+  const ProgressFn& fn_;
+  std::int64_t total_;
+  std::atomic<std::int64_t> done_{0};
+  std::thread::id caller_;
+};
+
+// ---- Parts of a packed image ------------------------------------------------------------------
+// Every layout packs congruent parts on a grid (layout.hpp): cross two blocks stacked, clover and
+// octahedral two squares side by side, cube six faces in a row, latlong one. Each part has the
+// guard band around it, so changing the guard shifts each part by its own offset.
+struct Parts {
+  int nx = 1, ny = 1;  // parts across and down
+  int pw = 0, ph = 0;  // part size, guard included
+};
+
+Parts partsOf(const Layout& l) {
+  Parts p;
+  switch (l.kind()) {
+    case LayoutKind::Cross:
+    case LayoutKind::CrossEA: p.ny = 2; break;
+    case LayoutKind::Clover:
+    case LayoutKind::Octahedral: p.nx = 2; break;
+    case LayoutKind::Cube: p.nx = 6; break;
+    case LayoutKind::LatLong: break;
+  }
+  p.pw = l.width() / p.nx;
+  p.ph = l.height() / p.ny;
+  return p;
+}
+
+// For each column (row) of the new image: the column (row) of the old image holding the same
+// texel, or -1 where the new texel lies beyond the old image's part (to be filled from its
+// direction).
+std::vector<int> sameTexelIndex(int nParts, int newPart, int oldPart, int newGuard, int oldGuard) {
+  std::vector<int> idx(std::size_t(nParts) * newPart, -1);
+  for (int k = 0; k < nParts; ++k)
+    for (int l = 0; l < newPart; ++l) {
+      const int lo = l - newGuard + oldGuard;
+      if (lo >= 0 && lo < oldPart) idx[std::size_t(k) * newPart + l] = k * oldPart + lo;
+    }
+  return idx;
+}
+
+// Bilinear tap of a whole map at a continuous pixel coordinate (texel centres at +0.5), for the
+// few texels of a guard band; latlong wraps its columns (its file form has no guard band),
+// everything else clamps at the border.
+void sampleSlow(const EnvMap& m, const Vec2d& p, float* out) {
+  const int w = m.width(), h = m.height();
+  const bool wrap = m.layout.kind() == LayoutKind::LatLong;
+  const int G = m.layout.guard(), W = w - 2 * G;
+  const double x = p.x - 0.5, y = p.y - 0.5;
+  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  const double fx = x - x0, fy = y - y0;
+  auto col = [&](int i) {
+    if (wrap) return G + (((i - G) % W) + W) % W;
+    return std::clamp(i, 0, w - 1);
+  };
+  auto row = [&](int j) { return std::clamp(j, 0, h - 1); };
+  const int cx[2] = {col(x0), col(x0 + 1)}, cy[2] = {row(y0), row(y0 + 1)};
+  const double wx[2] = {1 - fx, fx}, wy[2] = {1 - fy, fy};
+  double acc[3] = {0, 0, 0};
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 2; ++a) {
+      const float* t = m.texel(cx[a], cy[b]);
+      for (int c = 0; c < 3; ++c) acc[c] += wx[a] * wy[b] * t[c];
+    }
+  for (int c = 0; c < 3; ++c) out[c] = float(acc[c]);
+}
+
+// ---- The resampler ----------------------------------------------------------------------------
+
+// One level of the source: the source image itself (level 0) or, for a latlong source, a copy
+// with its columns box-filtered 2^l : 1 (a "rip map" in x only). Latlong rows near the poles hold
+// many texels for a small solid angle, so a texel of the destination covers many of them along x
+// and few along y; on the level where its footprint is about as wide as high a few taps suffice.
+// Pixel coordinates of level 0 become x' = (x - G) / 2^l + G on level l (rows are unchanged).
+struct SourceLevel {
+  const float* rgb;
+  int w, h;
+  std::size_t stride;  // floats per row
+  double xScale, xOffset;
+};
+
+// Adds a bilinear tap at continuous pixel coordinates. The source has a guard band of at least 2
+// texels and toPixel keeps every direction inside it, so the clamp never changes a tap; it only
+// makes a wrong coordinate harmless.
+inline void tap(const SourceLevel& s, float x, float y, float acc[3]) {
+  x -= 0.5f;
+  y -= 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int ix = std::clamp(int(fx0), 0, s.w - 2), iy = std::clamp(int(fy0), 0, s.h - 2);
+  const float* p = s.rgb + std::size_t(iy) * s.stride + std::size_t(ix) * 3;
+  const float* q = p + s.stride;
+  const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+  acc[0] += w00 * p[0] + w10 * p[3] + w01 * q[0] + w11 * q[3];
+  acc[1] += w00 * p[1] + w10 * p[4] + w01 * q[1] + w11 * q[4];
+  acc[2] += w00 * p[2] + w10 * p[5] + w01 * q[2] + w11 * q[5];
+}
+
+// The x-only box-filtered levels of a latlong map with guard G >= 1: each halves the interior
+// columns of the one below (while that count is even and at least 32); guard columns wrap.
+std::vector<std::vector<float>> latlongRipLevels(const EnvMap& src) {
+  std::vector<std::vector<float>> levels;
+  const int G = src.layout.guard(), h = src.height();
+  int W = src.width() - 2 * G;
+  const float* below = src.rgb.data();
+  while (W % 2 == 0 && W / 2 >= 32) {
+    const int Wb = W, Wl = W / 2, wb = Wb + 2 * G, wl = Wl + 2 * G;
+    std::vector<float> level;
+    resizeZeroed(level, std::size_t(wl) * h * 3);
+    tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+      for (int j = r.begin(); j != r.end(); ++j) {
+        const float* b = below + std::size_t(j) * wb * 3;
+        float* o = level.data() + std::size_t(j) * wl * 3;
+        for (int c = 0; c < Wl; ++c)
+          for (int k = 0; k < 3; ++k)
+            o[(G + c) * 3 + k] = 0.5f * (b[(G + 2 * c) * 3 + k] + b[(G + 2 * c + 1) * 3 + k]);
+        for (int g = 0; g < G; ++g)
+          for (int k = 0; k < 3; ++k) {
+            o[g * 3 + k] = o[(g + Wl) * 3 + k];                 // left guard: wrap from the right
+            o[(G + Wl + g) * 3 + k] = o[(G + g) * 3 + k];       // right guard: wrap from the left
+          }
+      }
+    });
+    levels.push_back(std::move(level));
+    below = levels.back().data();
+    W = Wl;
+  }
+  return levels;
+}
+
+constexpr int kTile = 16;            // texels a side of the tiles the exact mapping is checked on
+constexpr double kTolerance = 0.02;  // source texels: largest error of the interpolated mapping
+constexpr int kMaxSamples = 16;      // per axis and texel, where the source is much finer
+constexpr int kMaxSamplesExact = 8;
+
+// Resamples with the source mapping SM and the destination mapping DM known at compile time (the
+// hot loop has no virtual call and no branch on the layouts).
+//
+// Each destination texel averages a ki x kj grid of bilinear source taps spread over its
+// footprint, with samples at most one source texel apart (and at least 2 x 2): a box filter
+// over the footprint of the bilinearly reconstructed source, which is antialiased and keeps the
+// solid-angle-weighted mean (the partition of unity of the bilinear weights).
+//
+// Where the samples land in the source is the costly part (a direction per sample, then atan2
+// and square roots). Within a tile the map destination pixel -> source pixel is smooth, except
+// across seams (a part's edge, latlong's wrap, a cube edge): so it is evaluated exactly at the
+// tile's corners and checked at five more points; where bilinear interpolation of the corners is
+// within kTolerance source texels the samples use it, elsewhere the tile is split, down to single
+// texels whose samples are all mapped exactly.
+template <class SM, class DM>
+class Resampler {
+ public:
+  Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, float* out, int dstW,
+            int dstH)
+      : sm_(sm), dm_(dm), levels_(levels), out_(out), w_(dstW), h_(dstH) {}
+
+  void run(ProgressCounter& progress) {
+    const int tilesY = (h_ + kTile - 1) / kTile;
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesY, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int ty = r.begin(); ty != r.end(); ++ty) {
+        const int j0 = ty * kTile, nj = std::min(kTile, h_ - j0);
+        for (int i0 = 0; i0 < w_; i0 += kTile) tile(i0, j0, std::min(kTile, w_ - i0), nj);
+        progress.add(std::int64_t(nj) * w_);
+      }
+    });
+  }
+
+ private:
+  Vec2d exact(double x, double y) const { return sm_.toPixel(dm_.direction(x, y)); }
+
+  void tile(int i0, int j0, int ni, int nj) {
+    const Vec2d p00 = exact(i0, j0), p10 = exact(i0 + ni, j0);
+    const Vec2d p01 = exact(i0, j0 + nj), p11 = exact(i0 + ni, j0 + nj);
+    static constexpr double checks[5][2] = {{0.5, 0.5}, {0.5, 0.0}, {0.0, 0.5}, {1.0, 0.5}, {0.5, 1.0}};
+    bool smooth = true;
+    for (const auto& c : checks) {
+      const double u = c[0], v = c[1];
+      const Vec2d interp = p00 * ((1 - u) * (1 - v)) + p10 * (u * (1 - v)) + p01 * ((1 - u) * v) + p11 * (u * v);
+      const Vec2d e = exact(i0 + u * ni, j0 + v * nj) - interp;
+      if (!(std::abs(e.x) <= kTolerance && std::abs(e.y) <= kTolerance)) {
+        smooth = false;
+        break;
+      }
+    }
+    if (smooth) return interpolated(i0, j0, ni, nj, p00, p10, p01, p11);
+    if (ni == 1 && nj == 1) return exactTexel(i0, j0);
+    const int ha = (ni + 1) / 2, hb = (nj + 1) / 2;
+    tile(i0, j0, ha, hb);
+    if (ni > ha) tile(i0 + ha, j0, ni - ha, hb);
+    if (nj > hb) tile(i0, j0 + hb, ha, nj - hb);
+    if (ni > ha && nj > hb) tile(i0 + ha, j0 + hb, ni - ha, nj - hb);
+  }
+
+  static int samplesFor(double sourceTexels) {
+    // At most a source texel apart (the bilinear weights of taps a texel apart sum to one), and
+    // at least 2; the small slack keeps an exact 2.0 at 2 samples.
+    return std::clamp(int(std::ceil(sourceTexels - 1e-3)), 2, kMaxSamples);
+  }
+
+  // The level for a footprint spanning xExtent x yExtent level-0 texels: the coarsest whose x
+  // extent is still at least the y extent (and at least a texel).
+  int levelFor(double xExtent, double yExtent) const {
+    int l = 0;
+    const double floorExtent = std::max(yExtent, 1.0);
+    while (l + 1 < int(levels_.size()) && xExtent / double(2 << l) >= floorExtent) ++l;
+    return l;
+  }
+
+  void interpolated(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
+    // p(u, v) = A + B u + C v + D u v over the tile, u, v in [0, 1], in level-0 pixels.
+    Vec2d A = p00, B = p10 - p00, C = p01 - p00, D = p11 - p10 - p01 + p00;
+    const double xExt = (std::max(std::abs(B.x), std::abs(B.x + D.x)) / ni +
+                         std::max(std::abs(C.x), std::abs(C.x + D.x)) / nj);
+    const double yExt = (std::max(std::abs(B.y), std::abs(B.y + D.y)) / ni +
+                         std::max(std::abs(C.y), std::abs(C.y + D.y)) / nj);
+    const SourceLevel& lv = levels_[std::size_t(levelFor(xExt, yExt))];
+    A.x = A.x * lv.xScale + lv.xOffset;  // the mapping is affine in x: move it onto the level
+    B.x *= lv.xScale;
+    C.x *= lv.xScale;
+    D.x *= lv.xScale;
+    const int ki = samplesFor(std::max(glm::length(B), glm::length(B + D)) / ni);
+    const int kj = samplesFor(std::max(glm::length(C), glm::length(C + D)) / nj);
+    const float ax = float(A.x), ay = float(A.y);
+    const float bx = float(B.x), by = float(B.y), cx = float(C.x), cy = float(C.y);
+    const float dx = float(D.x), dy = float(D.y);
+    const float du = 1.0f / float(ki * ni), dv = 1.0f / float(kj * nj);
+    const float norm = 1.0f / float(ki * kj);
+    for (int j = j0; j < j0 + nj; ++j) {
+      float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
+      for (int i = 0; i < ni; ++i, o += 3) {
+        float acc[3] = {0, 0, 0};
+        for (int b = 0; b < kj; ++b) {
+          const float v = (float((j - j0) * kj + b) + 0.5f) * dv;
+          // Along u the interpolated mapping is linear: base + slope u.
+          const float baseX = ax + cx * v, baseY = ay + cy * v;
+          const float slopeX = bx + dx * v, slopeY = by + dy * v;
+          for (int a = 0; a < ki; ++a) {
+            const float u = (float(i * ki + a) + 0.5f) * du;
+            tap(lv, baseX + slopeX * u, baseY + slopeY * u, acc);
+          }
+        }
+        o[0] = acc[0] * norm;
+        o[1] = acc[1] * norm;
+        o[2] = acc[2] * norm;
+      }
+    }
+  }
+
+  // A texel where the mapping is not smooth (a seam crosses it, or it is close to a pole):
+  // every sample mapped exactly. Where the texel's centre differences show no seam they pick
+  // the level and sample count as above; across a seam level 0 with the count from the ratio of
+  // the texel's solid angle to the source texel's under its centre.
+  void exactTexel(int i, int j) {
+    const double x = i + 0.5, y = j + 0.5;
+    const Vec2d pc = exact(x, y);
+    const Vec2d di = exact(x + 0.25, y) - exact(x - 0.25, y), dj = exact(x, y + 0.25) - exact(x, y - 0.25);
+    const double jump = 0.25 * levels_[0].w;
+    int level = 0, k;
+    if (std::max({std::abs(di.x), std::abs(di.y), std::abs(dj.x), std::abs(dj.y)}) < jump) {
+      // di, dj span half a texel: double them for the texel's footprint.
+      level = levelFor(2 * (std::abs(di.x) + std::abs(dj.x)), 2 * (std::abs(di.y) + std::abs(dj.y)));
+      const double s = levels_[std::size_t(level)].xScale;
+      const double span = 2 * std::max(glm::length(Vec2d(di.x * s, di.y)), glm::length(Vec2d(dj.x * s, dj.y)));
+      k = std::clamp(int(std::ceil(span - 1e-3)), 2, kMaxSamplesExact);
+    } else {
+      const int si = std::clamp(int(pc.x), 0, levels_[0].w - 1), sj = std::clamp(int(pc.y), 0, levels_[0].h - 1);
+      const double ratio = std::sqrt(dm_.solidAngle(i, j) / std::max(sm_.solidAngle(si, sj), 1e-30));
+      k = std::clamp(int(std::ceil(ratio - 1e-3)), 2, kMaxSamplesExact);
+    }
+    const SourceLevel& lv = levels_[std::size_t(level)];
+    float acc[3] = {0, 0, 0};
+    for (int b = 0; b < k; ++b)
+      for (int a = 0; a < k; ++a) {
+        const Vec2d p = exact(i + (a + 0.5) / k, j + (b + 0.5) / k);
+        tap(lv, float(p.x * lv.xScale + lv.xOffset), float(p.y), acc);
+      }
+    float* o = out_ + (std::size_t(j) * w_ + i) * 3;
+    const float norm = 1.0f / float(k * k);
+    for (int c = 0; c < 3; ++c) o[c] = acc[c] * norm;
+  }
+
+  const SM& sm_;
+  const DM& dm_;
+  const std::vector<SourceLevel>& levels_;
+  float* out_;
+  int w_, h_;
+};
+
+// sRGB transfer function, decoded.
+float srgbToLinear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+}  // namespace
+
+// ---- Guard bands ------------------------------------------------------------------------------
+
+EnvMap withGuard(const EnvMap& map, int guard) {
+  checkImage(map, "withGuard");
+  const Layout nl = map.layout.withGuard(guard);
+  if (nl == map.layout) return map;
+  EnvMap out = allocateEnvMap(nl);
+  out.meta = map.meta;
+  const Parts po = partsOf(map.layout), pn = partsOf(nl);
+  const int og = map.layout.guard();
+  const std::vector<int> cols = sameTexelIndex(pn.nx, pn.pw, po.pw, guard, og);
+  const std::vector<int> rows = sameTexelIndex(pn.ny, pn.ph, po.ph, guard, og);
+  const int w = nl.width(), h = nl.height();
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+    for (int j = r.begin(); j != r.end(); ++j) {
+      for (int i = 0; i < w; ++i) {
+        float* o = out.texel(i, j);
+        if (rows[j] >= 0 && cols[i] >= 0) {
+          std::memcpy(o, map.texel(cols[i], rows[j]), 3 * sizeof(float));
+          continue;
+        }
+        // A texel beyond the old image: the radiance of its direction, which toPixel puts
+        // inside the old map's valid region. Where that is a texel centre (latlong's column
+        // wrap and, for even W, the pole crossing; cross's column wrap) copy it exactly.
+        const Vec2d p = map.layout.toPixel(nl.texelDirection(i, j));
+        const double cx = std::floor(p.x) + 0.5, cy = std::floor(p.y) + 0.5;
+        if (std::abs(p.x - cx) < 1e-6 && std::abs(p.y - cy) < 1e-6 && p.x >= 0 && p.y >= 0 &&
+            p.x < map.width() && p.y < map.height()) {
+          std::memcpy(o, map.texel(int(cx), int(cy)), 3 * sizeof(float));
+        } else {
+          sampleSlow(map, p, o);
+        }
+      }
+    }
+  });
+  return out;
+}
+
+// ---- Conversion -------------------------------------------------------------------------------
+
+double defaultDelta(const EnvMap& src) { return src.layout.delta(); }
+
+EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress) {
+  checkImage(src, "convert");
+  if (src.layout.kind() == dst.kind() && src.layout.width() - 2 * src.layout.guard() * partsOf(src.layout).nx ==
+                                             dst.width() - 2 * dst.guard() * partsOf(dst).nx &&
+      src.layout.height() - 2 * src.layout.guard() * partsOf(src.layout).ny ==
+          dst.height() - 2 * dst.guard() * partsOf(dst).ny) {
+    // The same texels: only the guard band differs (or nothing), copy instead of resampling.
+    EnvMap out = withGuard(src, dst.guard());
+    out.layout = dst;
+    if (progress) progress(1.0);
+    return out;
+  }
+  // Bilinear taps need one valid texel beyond every position toPixel returns.
+  const EnvMap guarded = src.layout.guard() >= 2 ? EnvMap{} : withGuard(src, kRenderGuard);
+  const EnvMap& s = src.layout.guard() >= 2 ? src : guarded;
+  EnvMap out = allocateEnvMap(dst);
+  out.meta = src.meta;
+  std::vector<SourceLevel> levels{{s.rgb.data(), s.width(), s.height(), std::size_t(s.width()) * 3, 1.0, 0.0}};
+  std::vector<std::vector<float>> rip;
+  if (s.layout.kind() == LayoutKind::LatLong) {
+    rip = latlongRipLevels(s);
+    const double G = s.layout.guard();
+    for (std::size_t l = 0; l < rip.size(); ++l) {
+      const int w = int(rip[l].size() / (std::size_t(s.height()) * 3));
+      const double scale = 1.0 / double(2 << l);
+      levels.push_back({rip[l].data(), w, s.height(), std::size_t(w) * 3, scale, G - G * scale});
+    }
+  }
+  ProgressCounter counter(progress, dst.texelCount());
+  s.layout.visit([&](const auto& sm) {
+    dst.visit([&](const auto& dm) {
+      using SM = std::decay_t<decltype(sm)>;
+      using DM = std::decay_t<decltype(dm)>;
+      Resampler<SM, DM>(sm, dm, levels, out.rgb.data(), dst.width(), dst.height()).run(counter);
+    });
+  });
+  counter.finish();
+  return out;
+}
+
+// ---- Input ------------------------------------------------------------------------------------
+
+EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw MapError(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw MapError(path + ": is a directory, expected an image");
+  if (!std::ifstream(path, std::ios::binary)) throw MapError(path + ": cannot be opened for reading");
+  if (fs::file_size(path, ec) == 0) throw MapError(path + ": empty file");
+  const bool partial = opt.hfovDeg || opt.vfovDeg;
+  if (isOccMapFile(path)) {
+    if (partial) throw MapError(path + ": an OCC map covers the whole sphere; --hfov/--vfov apply to panoramas only");
+    return readMap(path, opt.maxBytes);
+  }
+
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw MapError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
+  const OIIO::ImageSpec spec = in->spec();
+  const std::int64_t W = spec.width, H = spec.height;
+  const int nch = spec.nchannels;
+  if (W <= 0 || H <= 0 || nch <= 0) throw MapError(path + ": zero-size image");
+  const std::int64_t bytes = W * H * std::max(nch, 3) * std::int64_t(sizeof(float));
+  if (bytes > opt.maxBytes)
+    throw MapError(path + ": " + std::to_string(W) + " x " + std::to_string(H) + " image needs " +
+                   std::to_string(bytes >> 20) + " MiB, more than the budget of " +
+                   std::to_string(opt.maxBytes >> 20) + " MiB");
+  std::vector<float> pix;
+  try {
+    pix.resize(std::size_t(W * H * nch));
+  } catch (const std::bad_alloc&) {
+    throw MapError(path + ": out of memory for a " + std::to_string(W) + " x " + std::to_string(H) + " image");
+  }
+  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pix.data()))
+    throw MapError(path + ": cannot read pixels (truncated or corrupt file): " + oneLine(in->geterror()));
+  // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
+  if (in->has_error()) throw MapError(path + ": truncated or corrupt file: " + oneLine(in->geterror()));
+  in->close();
+
+  // Integer formats hold sRGB-encoded values unless the file says linear; floats are linear.
+  const OIIO::TypeDesc base = OIIO::TypeDesc(OIIO::TypeDesc::BASETYPE(spec.format.basetype));
+  const bool integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
+                         base == OIIO::TypeDesc::DOUBLE);
+  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+  const bool linearise = integer && !(cs == "Linear" || cs == "linear" || cs == "scene_linear");
+  std::vector<float> lut;
+  if (linearise && base == OIIO::TypeDesc::UINT8) {
+    lut.resize(256);
+    for (int k = 0; k < 256; ++k) lut[k] = srgbToLinear(k / 255.0f);
+  }
+  auto decode = [&](float v) {
+    if (!linearise) return v;
+    if (!lut.empty()) return lut[std::size_t(std::clamp(std::lround(v * 255.0f), 0L, 255L))];
+    return srgbToLinear(v);
+  };
+
+  EnvMap img;
+  img.meta.source = fs::path(path).filename().string();
+  img.meta.pixelType = integer ? PixelType::Half : PixelType::Float;
+  auto rgbAt = [&](std::int64_t x, std::int64_t y, float* o) {
+    const float* p = pix.data() + (y * W + x) * nch;
+    for (int c = 0; c < 3; ++c) o[c] = decode(p[nch >= 3 ? c : 0]);
+  };
+
+  if (!partial) {
+    if (W != 2 * H)
+      throw MapError(path + ": image is " + std::to_string(W) + " x " + std::to_string(H) +
+                     ", not a 2:1 equirectangular panorama (give --hfov/--vfov for a partial one)");
+    img.layout = Layout::fromWidth(LayoutKind::LatLong, int(W), 0);
+    resizeZeroed(img.rgb, std::size_t(W * H * 3));
+    tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
+      for (std::int64_t x = 0; x < W; ++x) rgbAt(x, y, img.rgb.data() + (y * W + x) * 3);
+    });
+    return img;
+  }
+
+  // A partial equirectangular panorama of hfov x vfov, centred on forward: placed into a full
+  // latlong map of the same angular resolution (horizontally), the rest black.
+  double hfov = opt.hfovDeg.value_or(0), vfov = opt.vfovDeg.value_or(0);
+  if (!opt.hfovDeg) hfov = vfov * double(W) / double(H);
+  if (!opt.vfovDeg) vfov = hfov * double(H) / double(W);
+  if (!(hfov > 0 && hfov <= 360.0)) throw MapError(path + ": horizontal field of view " + fmt(hfov) + " is not in (0, 360] degrees");
+  if (!(vfov > 0 && vfov <= 180.0)) throw MapError(path + ": vertical field of view " + fmt(vfov) + " is not in (0, 180] degrees");
+  const std::int64_t fullW = std::max<std::int64_t>(2, 2 * std::llround(double(W) * 180.0 / hfov));
+  if (fullW * (fullW / 2) * 12 > opt.maxBytes || fullW > 1'000'000)
+    throw MapError(path + ": a " + fmt(hfov) + " degree wide image of " + std::to_string(W) +
+                   " texels makes a full panorama too large for the memory budget");
+  img.layout = Layout::fromWidth(LayoutKind::LatLong, int(fullW), 0);
+  resizeZeroed(img.rgb, std::size_t(img.layout.texelCount()) * 3);
+  const double hf = degToRad(hfov), vf = degToRad(vfov);
+  const int fw = img.layout.width(), fh = img.layout.height();
+  tbb::parallel_for(0, fh, [&](int j) {
+    for (int i = 0; i < fw; ++i) {
+      const Vec2d ll = toLatLong(img.layout.texelDirection(i, j));
+      if (std::abs(ll.x) > 0.5 * hf || std::abs(ll.y) > 0.5 * vf) continue;
+      // The partial image is equirectangular over [-hf/2, hf/2] x [-vf/2, vf/2].
+      const double u = (ll.x / hf + 0.5) * double(W) - 0.5, v = (0.5 - ll.y / vf) * double(H) - 0.5;
+      const std::int64_t x0 = std::clamp<std::int64_t>(std::int64_t(std::floor(u)), 0, W - 1);
+      const std::int64_t y0 = std::clamp<std::int64_t>(std::int64_t(std::floor(v)), 0, H - 1);
+      const std::int64_t x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+      const float fx = float(std::clamp(u - double(x0), 0.0, 1.0)), fy = float(std::clamp(v - double(y0), 0.0, 1.0));
+      float a[3], b[3], c[3], d[3];
+      rgbAt(x0, y0, a);
+      rgbAt(x1, y0, b);
+      rgbAt(x0, y1, c);
+      rgbAt(x1, y1, d);
+      float* o = img.texel(i, j);
+      for (int k = 0; k < 3; ++k)
+        o[k] = (1 - fy) * ((1 - fx) * a[k] + fx * b[k]) + fy * ((1 - fx) * c[k] + fx * d[k]);
+    }
+  });
+  return img;
+}
+
+// ---- Policies ---------------------------------------------------------------------------------
+
+TexelCounts countTexels(const EnvMap& map) {
+  const std::size_t n = map.rgb.size() / 3;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 1 << 16), TexelCounts{},
+      [&](const tbb::blocked_range<std::size_t>& r, TexelCounts c) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const float* t = map.rgb.data() + 3 * k;
+          bool nan = false, inf = false, neg = false;
+          for (int ch = 0; ch < 3; ++ch) {
+            nan |= std::isnan(t[ch]);
+            inf |= std::isinf(t[ch]);
+            neg |= std::isfinite(t[ch]) && t[ch] < 0;
+          }
+          c.nan += nan;
+          c.inf += inf;
+          c.negative += neg;
+        }
+        return c;
+      },
+      [](TexelCounts a, const TexelCounts& b) {
+        a.nan += b.nan;
+        a.inf += b.inf;
+        a.negative += b.negative;
+        return a;
+      });
+}
+
+TexelCounts sanitizeTexels(EnvMap& map, NegativePolicy negatives) {
+  const TexelCounts counts = countTexels(map);
+  if (counts.nan == 0 && counts.inf == 0 && (counts.negative == 0 || negatives == NegativePolicy::Keep))
+    return counts;
+  std::array<float, 3> maxFinite{0, 0, 0};
+  for (std::size_t k = 0; k < map.rgb.size(); ++k)
+    if (std::isfinite(map.rgb[k])) maxFinite[k % 3] = std::max(maxFinite[k % 3], map.rgb[k]);
+  const bool clamp = negatives == NegativePolicy::Clamp;
+  for (std::size_t k = 0; k < map.rgb.size(); ++k) {
+    float& v = map.rgb[k];
+    if (std::isnan(v)) v = 0.0f;
+    else if (std::isinf(v)) v = v > 0 ? maxFinite[k % 3] : 0.0f;
+    else if (clamp && v < 0) v = 0.0f;
+  }
+  return counts;
+}
+
+PixelTypeChoice chooseMapPixelType(const EnvMap& map) {
+  constexpr float kHalfMax = 65504.0f, kHalfMinNormal = 6.103515625e-05f;
+  struct Acc {
+    float maxAbs = 0;
+    std::int64_t nonzero = 0, tiny = 0;
+  };
+  const Acc a = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, map.rgb.size(), 1 << 16), Acc{},
+      [&](const tbb::blocked_range<std::size_t>& r, Acc acc) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const float v = std::abs(map.rgb[k]);
+          if (!std::isfinite(v) || v == 0.0f) continue;
+          acc.maxAbs = std::max(acc.maxAbs, v);
+          ++acc.nonzero;
+          acc.tiny += v < kHalfMinNormal;
+        }
+        return acc;
+      },
+      [](Acc x, const Acc& y) {
+        x.maxAbs = std::max(x.maxAbs, y.maxAbs);
+        x.nonzero += y.nonzero;
+        x.tiny += y.tiny;
+        return x;
+      });
+  if (a.maxAbs > kHalfMax)
+    return {PixelType::Float, "float: the brightest value, " + fmt(a.maxAbs) + ", exceeds half's largest 65504"};
+  const double tinyFraction = a.nonzero ? double(a.tiny) / double(a.nonzero) : 0.0;
+  if (tinyFraction > 0.001)
+    return {PixelType::Float, "float: " + fmt(100.0 * tinyFraction) +
+                                  " % of the values are below half's smallest normal 6.1e-05, where half loses precision"};
+  return {PixelType::Half, "half: every value fits half's range (brightest " + fmt(a.maxAbs) +
+                               " <= 65504) and precision"};
+}
+
+// ---- Statistics -------------------------------------------------------------------------------
+
+MapStats mapStats(const EnvMap& map) {
+  checkImage(map, "mapStats");
+  struct Acc {
+    std::int64_t used = 0;
+    double omega = 0, lumSum = 0;
+    double rgbSum[3] = {0, 0, 0};
+    double minL = std::numeric_limits<double>::infinity(), maxL = -std::numeric_limits<double>::infinity();
+  };
+  const Layout& l = map.layout;
+  const int w = map.width();
+  const Acc a = tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, map.height(), 8), Acc{},
+      [&](const tbb::blocked_range<int>& r, Acc acc) {
+        for (int j = r.begin(); j != r.end(); ++j)
+          for (int i = 0; i < w; ++i) {
+            if (!l.used(i, j)) continue;
+            ++acc.used;
+            const float* t = map.texel(i, j);
+            if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2]))) continue;
+            const double om = l.solidAngleExact(i, j).value_or(l.solidAngle(i, j));
+            const double lum = luminance(t[0], t[1], t[2]);
+            acc.omega += om;
+            acc.lumSum += om * lum;
+            for (int c = 0; c < 3; ++c) acc.rgbSum[c] += om * t[c];
+            acc.minL = std::min(acc.minL, lum);
+            acc.maxL = std::max(acc.maxL, lum);
+          }
+        return acc;
+      },
+      [](Acc x, const Acc& y) {
+        x.used += y.used;
+        x.omega += y.omega;
+        x.lumSum += y.lumSum;
+        for (int c = 0; c < 3; ++c) x.rgbSum[c] += y.rgbSum[c];
+        x.minL = std::min(x.minL, y.minL);
+        x.maxL = std::max(x.maxL, y.maxL);
+        return x;
+      });
+  MapStats s;
+  s.texels = l.texelCount();
+  s.usedTexels = a.used;
+  s.usedFraction = s.texels ? double(a.used) / double(s.texels) : 0.0;
+  s.solidAngle = a.omega;
+  if (a.omega > 0) {
+    s.meanLuminance = a.lumSum / a.omega;
+    s.meanRgb = Vec3d(a.rgbSum[0], a.rgbSum[1], a.rgbSum[2]) / a.omega;
+    s.minLuminance = a.minL;
+    s.maxLuminance = a.maxL;
+  }
+  s.counts = countTexels(map);
+  return s;
+}
+
+}  // namespace occ

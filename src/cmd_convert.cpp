@@ -1,0 +1,158 @@
+// occ convert IN OUT: an equirectangular image (any format OpenImageIO reads) or an OCC map of any
+// layout, into an OCC map file of any layout (docs/map-format.md).
+#include "engine/maps/convert.hpp"
+#include "src/cli.hpp"
+#include "src/cli_progress.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace {
+
+struct Options {
+  std::string in, out;
+  std::string layout = "cross";
+  double delta = 0;
+  int width = 0;
+  int guard = -1;
+  std::string pixelType = "auto";
+  std::string negatives = "keep";
+  double hfov = 0, vfov = 0;
+  double maxMemoryGiB = 4;
+  bool timing = false, check = false;
+};
+
+int run(const Options& o);
+
+occ::cli::Register reg{
+    {"convert", "Convert an equirectangular panorama or an OCC map into an OCC map of any layout",
+     [](CLI::App& app) {
+       auto o = std::make_shared<Options>();
+       app.add_option("IN", o->in,
+                      "Input: an equirectangular image (EXR, HDR, TIFF, PNG, JPEG, ...; 8-bit "
+                      "is linearised from sRGB) or an OCC map of any layout")
+           ->required();
+       app.add_option("OUT", o->out, "Output OCC map (OpenEXR, .exr)")->required();
+       app.add_option("--layout", o->layout,
+                      "Output layout: cross, clover, octahedral, cross-ea, latlong, cube")
+           ->capture_default_str();
+       auto* d = app.add_option("--delta", o->delta,
+                                "Angular texel size at the equator, radians (default: the "
+                                "source's own, so nothing is upsampled)")
+                     ->check(CLI::Range(1e-5, 0.5));
+       app.add_option("--width", o->width, "Texels around the equator: delta = 2 pi / N, for every layout")
+           ->check(CLI::Range(4, 1000000))
+           ->excludes(d);
+       app.add_option("--guard", o->guard,
+                      "Guard band in texels (default: 4, latlong 0 so that it stays W x W/2)")
+           ->check(CLI::Range(0, 64));
+       app.add_option("--pixel-type", o->pixelType,
+                      "half, float, or auto: half when the data fits half's range and precision")
+           ->check(CLI::IsMember({"auto", "half", "float"}))
+           ->capture_default_str();
+       app.add_option("--negatives", o->negatives,
+                      "Negative texels: keep (default; keeps the mean) or clamp to 0")
+           ->check(CLI::IsMember({"keep", "clamp"}))
+           ->capture_default_str();
+       app.add_option("--hfov", o->hfov,
+                      "The input is a partial equirectangular panorama this many degrees wide, "
+                      "centred on forward")
+           ->check(CLI::Range(0.01, 360.0));
+       app.add_option("--vfov", o->vfov, "... and this many degrees high")->check(CLI::Range(0.01, 180.0));
+       app.add_option("--max-memory", o->maxMemoryGiB, "Refuse inputs or outputs needing more, GiB")
+           ->check(CLI::Range(0.001, 1024.0))
+           ->capture_default_str();
+       app.add_flag("--timing", o->timing, "Print the resampling time and speed in Mtexels/s");
+       app.add_flag("--check", o->check,
+                    "Print the solid-angle-weighted mean radiance of input and output");
+       return [o] { return run(*o); };
+     }}};
+
+bool hasExrExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".exr";
+}
+
+int run(const Options& o) {
+  using occ::cli::Failure;
+  occ::cli::requireReadableFile(o.in);
+  if (occ::samePath(o.in, o.out)) throw Failure(o.out + ": output path is the input file; refusing to overwrite it");
+  if (!hasExrExtension(o.out)) throw Failure(o.out + ": an OCC map is an OpenEXR file; give the output a .exr name");
+  const auto kind = occ::parseLayoutKind(o.layout);
+  if (!kind) throw Failure("unknown layout '" + o.layout + "' (cross, clover, octahedral, cross-ea, latlong, cube)");
+  const auto budget = std::int64_t(o.maxMemoryGiB * double(std::int64_t(1) << 30));
+
+  occ::PanoramaOptions popt;
+  if (o.hfov > 0) popt.hfovDeg = o.hfov;
+  if (o.vfov > 0) popt.vfovDeg = o.vfov;
+  popt.maxBytes = budget;
+  occ::EnvMap src = occ::loadPanoramaOrMap(o.in, popt);
+
+  const auto counts = occ::sanitizeTexels(
+      src, o.negatives == "clamp" ? occ::NegativePolicy::Clamp : occ::NegativePolicy::Keep);
+  if (counts.any())
+    std::printf("%s: %lld NaN texels set to 0, %lld Inf texels set to the largest finite value, "
+                "%lld negative texels %s\n",
+                o.in.c_str(), (long long)counts.nan, (long long)counts.inf, (long long)counts.negative,
+                o.negatives == "clamp" ? "clamped to 0" : "kept");
+
+  const double delta = o.width > 0 ? occ::kTwoPi / o.width : o.delta > 0 ? o.delta : occ::defaultDelta(src);
+  occ::Layout dst;
+  try {
+    dst = occ::Layout::fromDelta(*kind, delta, o.guard >= 0 ? o.guard : occ::defaultGuard(*kind));
+  } catch (const std::exception& e) {
+    throw Failure(std::string("delta ") + std::to_string(delta) + ": " + e.what());
+  }
+  const std::int64_t outBytes = dst.texelCount() * 12;
+  if (outBytes > budget)
+    throw Failure(o.out + ": a " + std::to_string(dst.width()) + " x " + std::to_string(dst.height()) +
+                  " map needs " + std::to_string(outBytes >> 20) + " MiB, more than --max-memory");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  occ::EnvMap out;
+  {
+    occ::cli::ProgressBar bar("convert");
+    out = occ::convert(src, dst, bar.fn());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::string why;
+  if (o.pixelType == "auto") {
+    const auto choice = occ::chooseMapPixelType(out);
+    out.meta.pixelType = choice.type;
+    why = choice.reason;
+  } else {
+    out.meta.pixelType = o.pixelType == "half" ? occ::PixelType::Half : occ::PixelType::Float;
+    why = o.pixelType + ": as --pixel-type asks";
+    if (out.meta.pixelType == occ::PixelType::Half) {
+      const auto choice = occ::chooseMapPixelType(out);
+      if (choice.type == occ::PixelType::Float) why += " (" + choice.reason.substr(7) + "; values beyond 65504 are clamped)";
+    }
+  }
+  std::printf("pixel type %s\n", why.c_str());
+
+  const std::string inName = std::filesystem::path(o.in).filename().string();
+  out.meta.source = src.meta.source.empty() || src.meta.source == inName
+                        ? inName
+                        : inName + " (from " + src.meta.source + ")";
+  out.meta.createdBy = "occ convert";
+  occ::writeMap(out, o.out);
+
+  std::printf("wrote %s: %s, %d x %d texels, delta %.6g rad, guard %d\n", o.out.c_str(),
+              std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(), dst.guard());
+  if (o.timing)
+    std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s\n", double(dst.texelCount()) * 1e-6,
+                seconds, double(dst.texelCount()) * 1e-6 / seconds);
+  if (o.check) {
+    const auto a = occ::mapStats(src), b = occ::mapStats(out);
+    std::printf("mean radiance (solid-angle weighted, luminance): in %.6g, out %.6g (%+.3f %%)\n",
+                a.meanLuminance, b.meanLuminance, 100.0 * (b.meanLuminance / a.meanLuminance - 1.0));
+  }
+  return 0;
+}
+
+}  // namespace
