@@ -1,1 +1,22 @@
-# occ view: only this folder touches GLFW and OpenGL (filled by the viewer issue).
+# occ view: only this folder touches GLFW and OpenGL.
+#   occ_viewer_input  GL-free: input handling, frame scheduling, mini map layout, tour opening;
+#                     tested without a display (tests/viewer).
+#   occ_viewer        the window: GLFW, OpenGL 3.3 core, the Dear ImGui HUD.
+# cmd_view.cpp is compiled into occ itself: its static registration would be dropped from a
+# static library that nothing references.
+find_package(glfw3 3.3 CONFIG REQUIRED)
+find_package(OpenGL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+
+add_library(occ_viewer_input STATIC input.cpp minimap.cpp tour_source.cpp)
+target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_viewer_input PUBLIC occ_tour)
+
+# Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
+add_library(occ_viewer STATIC window.cpp)
+target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play PRIVATE glfw OpenGL::GL PkgConfig::IMGUI
+                      OpenImageIO::OpenImageIO ${CMAKE_DL_LIBS})
+
+target_sources(occ PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cmd_view.cpp)
+target_link_libraries(occ PRIVATE occ_viewer)

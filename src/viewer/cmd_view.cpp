@@ -1,0 +1,143 @@
+// occ view TOUR|MAP: the interactive walkthrough window (src/viewer/window.hpp). Compiled into the
+// occ command from src/viewer/, so that nothing else in src/ touches GLFW or OpenGL.
+#include "src/cli.hpp"
+#include "src/viewer/tour_source.hpp"
+#include "src/viewer/window.hpp"
+
+#include "engine/play/script.hpp"
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+namespace {
+
+struct Args {
+  std::string input, node, size = "1280x800", script, screenshot, quality = "accurate", out;
+  bool sizeGiven = false, qualityGiven = false;
+  int frames = 0;
+  double exposure = 0.0;
+  bool noHud = false, noLive = false, bench = false;
+};
+
+bool parseSize(const std::string& s, int& w, int& h) {
+  const auto x = s.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  try {
+    std::size_t n1 = 0, n2 = 0;
+    const long a = std::stol(s.substr(0, x), &n1), b = std::stol(s.substr(x + 1), &n2);
+    if (n1 != x || n2 != s.size() - x - 1 || a < 1 || b < 1 || a > 16384 || b > 16384)
+      return false;
+    w = int(a), h = int(b);
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+bool sameFile(const std::string& a, const std::string& b) {
+  std::error_code e1, e2;
+  const auto ca = std::filesystem::weakly_canonical(a, e1), cb = std::filesystem::weakly_canonical(b, e2);
+  return !e1 && !e2 && ca == cb;
+}
+
+int run(const Args& a) {
+  occ::viewer::ViewerOptions o;
+  parseSize(a.size, o.width, o.height);
+  o.hud = !a.noHud;
+  o.frames = a.frames;
+  o.screenshot = a.screenshot;
+  o.restQuality = a.quality;
+  o.live = !a.noLive;
+  o.exposureEv = a.exposure;
+  o.bench = a.bench;
+
+  std::string input = a.input;
+  occ::ScriptLoad script;
+  if (!a.script.empty()) {
+    occ::cli::requireReadableFile(a.script);
+    script = occ::loadScript(a.script);
+    for (const auto& d : script.diagnostics)
+      if (d.severity == occ::Severity::Warning || !script.ok()) std::cerr << d.str() << "\n";
+    if (!script.ok()) return 2;
+    const occ::Script& s = script.script;
+    if (input.empty()) input = s.tour;
+    if (!sameFile(input, s.tour)) {
+      std::cerr << "occ view: " << a.input << ": the script " << a.script << " plays "
+                << s.tourAsWritten << "\n";
+      return 2;
+    }
+    // The script's clicks are pixels of its own size, so the window takes that size.
+    if (a.sizeGiven && (o.width != s.width || o.height != s.height)) {
+      std::cerr << "occ view: --size " << a.size << " differs from the script's size "
+                << s.width << "x" << s.height << "\n";
+      return 2;
+    }
+    o.width = s.width, o.height = s.height;
+    if (!a.qualityGiven) o.restQuality = s.quality;
+    o.script = &s;
+    o.play.outDir = a.out;
+    if (a.qualityGiven) o.play.quality = a.quality;
+  }
+  if (input.empty()) {
+    std::cerr << "occ view: TOUR is required (or a --script naming its tour)\n";
+    return 2;
+  }
+  occ::cli::requireReadableFile(input);
+  auto tour = std::make_shared<const occ::Tour>(occ::viewer::openTourOrMap(input, a.node));
+  try {
+    return occ::viewer::runViewer(tour, o);
+  } catch (const occ::viewer::NoDisplay& e) {
+    throw occ::cli::Failure(e.what());
+  }
+}
+
+occ::cli::Register reg{
+    {"view", "Walk through a tour (or look around one map) in a window",
+     [](CLI::App& app) {
+       auto a = std::make_shared<Args>();
+       app.add_option("TOUR", a->input,
+                      "A tour file (.yaml) or one OCC map file (with --script: the script's "
+                      "tour when left out)");
+       auto node =
+           app.add_option("--node", a->node, "Start at this node (default: the tour's start)");
+       auto size = app.add_option("--size", a->size, "Window size WxH (with --script: its size)")
+           ->capture_default_str()
+           ->check([](const std::string& s) {
+             int w, h;
+             return parseSize(s, w, h) ? std::string()
+                                       : "size '" + s + "' is not WxH (1..16384 each)";
+           });
+       app.add_option("--script", a->script,
+                      "Drive the window with a playback script (the format of occ play: "
+                      "docs/script-format.md), one playback frame a window frame")
+           ->excludes(node);
+       app.add_option("--out", a->out,
+                      "With --script: folder for its snapshots (default: beside the script)");
+       app.add_option("--frames", a->frames,
+                      "Show this many frames, stepping time by 1/30 s each, then quit")
+           ->check(CLI::Range(1, 1000000));
+       app.add_option("--screenshot", a->screenshot,
+                      "With --frames: save the last frame as shown to this PNG")
+           ->needs("--frames");
+       app.add_flag("--no-hud", a->noHud, "Hide the HUD and the hotspot markers (H toggles)");
+       auto quality = app.add_option("--quality", a->quality,
+                      "Quality of the frames at rest: fast, balanced or accurate (while the "
+                      "view moves: fast; with --script: the script's unless given)")
+           ->capture_default_str()
+           ->check(CLI::IsMember({"fast", "balanced", "accurate"}));
+       app.add_flag("--no-live", a->noLive,
+                    "Render every frame at --quality, moving or not (Q toggles)");
+       app.add_option("--exposure", a->exposure, "Exposure, EV, on top of each node's own")
+           ->capture_default_str();
+       app.add_flag("--bench", a->bench,
+                    "Measure fps and input-to-frame latency (synthetic drags through the input "
+                    "code path), print one JSON line and quit");
+       return [a, size, quality] {
+         a->sizeGiven = size->count() > 0;
+         a->qualityGiven = quality->count() > 0;
+         return run(*a);
+       };
+     }}};
+
+}  // namespace

@@ -1,0 +1,26 @@
+// The HUD's mini map of the tour graph, laid out without any drawing code (so it is tested): the
+// nodes at their positions seen from above (north, -Z, up; east, +X, right) when every node has
+// one, else on a circle in file order; the link hotspots as edges.
+#pragma once
+
+#include "engine/tour/tour.hpp"
+
+#include <vector>
+
+namespace occ::viewer {
+
+struct MiniMap {
+  struct Point {
+    double x = 0.5, y = 0.5;  // in [0, 1] x [0, 1], y down; the aspect ratio of the plan kept
+  };
+  std::vector<Point> nodes;                 // per node, in tour order
+  std::vector<std::pair<int, int>> edges;   // (from, to), each unordered pair once
+  bool fromPositions = false;               // laid out by the nodes' positions
+};
+
+MiniMap layoutMiniMap(const Tour& tour);
+
+// The node whose point is nearest to (x, y) within `radius` (same unit square), -1 none.
+int miniMapNodeAt(const MiniMap& map, double x, double y, double radius);
+
+}  // namespace occ::viewer
