@@ -3,6 +3,7 @@
 #include "engine/maps/map_file.hpp"
 #include "engine/render/raycaster.hpp"
 #include "engine/render/tonemap.hpp"
+#include "engine/tour/tour.hpp"
 #include "src/cli.hpp"
 
 #include <algorithm>
@@ -21,7 +22,13 @@ struct Args {
   double yaw = 0, pitch = 0, fov = 90, exposure = occ::kDefaultExposureEv;
   bool dup = false, report = false, noMip = false, fast = false;
   int ss = 1, threads = 0, frames = 0;
+  // A tour instead of a map (`occ render TOUR OUT --node ID`): the node's view, limits and
+  // exposure are the defaults; options given on the command line win.
+  std::string node;
+  CLI::Option *yawOpt = nullptr, *pitchOpt = nullptr, *fovOpt = nullptr, *exposureOpt = nullptr;
 };
+
+bool isTourPath(const std::string& p);
 
 int run(const Args& a);
 
@@ -52,7 +59,9 @@ occ::cli::Register reg{
     {"render", "Render one view of a map (any layout) to a PNG (tone-mapped) or EXR (linear)",
      [](CLI::App& app) {
        auto a = std::make_shared<Args>();
-       app.add_option("MAP", a->map, "The map: an OCC map file or a 2:1 equirect EXR")
+       app.add_option("MAP", a->map,
+                      "The map: an OCC map file or a 2:1 equirect EXR; or a tour (.yaml) with "
+                      "--node")
            ->required();
        app.add_option("OUT", a->out, "Output image: .png (tone-mapped sRGB) or .exr (linear)")
            ->required()
@@ -68,11 +77,14 @@ occ::cli::Register reg{
              return parseSize(s, w, h) ? std::string()
                                        : "size '" + s + "' is not WxH (1..65536 each)";
            });
-       app.add_option("--yaw", a->yaw, "Yaw, degrees right of forward (any value; wrapped)")
+       app.add_option("--node", a->node,
+                      "With a tour: the node to render (default: the tour's start), with its "
+                      "view, limits and exposure as defaults");
+       a->yawOpt = app.add_option("--yaw", a->yaw, "Yaw, degrees right of forward (any value; wrapped)")
            ->capture_default_str();
-       app.add_option("--pitch", a->pitch, "Pitch, degrees up (clamped to [-90, 90])")
+       a->pitchOpt = app.add_option("--pitch", a->pitch, "Pitch, degrees up (clamped to [-90, 90])")
            ->capture_default_str();
-       app.add_option("--fov", a->fov,
+       a->fovOpt = app.add_option("--fov", a->fov,
                       "Horizontal field of view, degrees (clamped to [0.001, 179.9])")
            ->capture_default_str();
        app.add_option("--sampling", a->sampling,
@@ -89,7 +101,7 @@ occ::cli::Register reg{
                     "Always sample the full-resolution level (aliases when zoomed out)");
        app.add_flag("--fast-math", a->fast,
                     "Approximate atan2 and reciprocal square root (adds at most 0.02 texel)");
-       app.add_option("--exposure", a->exposure, "Exposure, EV (radiance times 2^EV)")
+       a->exposureOpt = app.add_option("--exposure", a->exposure, "Exposure, EV (radiance times 2^EV)")
            ->capture_default_str();
        app.add_option("--tonemap", a->tonemap,
                       std::string("PNG tone curve: clamp, reinhard or filmic (default ") +
@@ -107,13 +119,32 @@ occ::cli::Register reg{
        return [a] { return run(*a); };
      }}};
 
-int run(const Args& a) {
+bool isTourPath(const std::string& p) {
+  const std::string e = lowerExt(p);
+  return e == "yaml" || e == "yml";
+}
+
+int run(const Args& args) {
+  Args a = args;
   occ::cli::requireReadableFile(a.map);
   int w = 0, h = 0;
   parseSize(a.size, w, h);
+  occ::ViewLimits limits = occ::hardLimits();
+  if (isTourPath(a.map)) {
+    const occ::NodeRenderDefaults d = occ::resolveTourNode(a.map, a.node);
+    a.map = d.map;
+    if (!a.yawOpt->count()) a.yaw = d.view.yaw;
+    if (!a.pitchOpt->count()) a.pitch = d.view.pitch;
+    if (!a.fovOpt->count()) a.fov = d.view.fov;
+    if (!a.exposureOpt->count()) a.exposure = d.exposure;
+    limits = d.limits;
+  } else if (!a.node.empty()) {
+    throw occ::cli::Failure("--node " + a.node + ": " + a.map +
+                            " is a map, not a tour (.yaml); --node needs a tour");
+  }
   occ::Camera cam{a.yaw, a.pitch, a.fov};
   std::string note;
-  cam = occ::applyLimits(cam, occ::hardLimits(), &note);
+  cam = occ::applyLimits(cam, limits, &note);
   if (!note.empty()) std::cerr << "occ render: note: " << note << "\n";
 
   occ::RenderOptions opt;
