@@ -29,10 +29,17 @@ struct Hit {
   int index = 0;       // Sphere / Plane: which one
 };
 
+// A cell coordinate (an integral double) as an integer. Grazing rays reach planes at any
+// distance: clamp first, since converting a double beyond int64's range is undefined.
+inline std::int64_t cellIndex(double c) {
+  constexpr double kLimit = 4.0e18;
+  return c > -kLimit ? (c < kLimit ? std::int64_t(c) : std::int64_t(kLimit)) : -std::int64_t(kLimit);
+}
+
 // A hash of a cell's integer coordinates to [0, 1): deterministic per-cell variation.
 inline float cellHash(double cu, double cv) {
-  std::uint64_t h = std::uint64_t(std::int64_t(cu)) * 0x9E3779B97F4A7C15ull ^
-                    (std::uint64_t(std::int64_t(cv)) + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full;
+  std::uint64_t h = std::uint64_t(cellIndex(cu)) * 0x9E3779B97F4A7C15ull ^
+                    (std::uint64_t(cellIndex(cv)) + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full;
   h ^= h >> 31;
   h *= 0xBF58476D1CE4E5B9ull;
   h ^= h >> 29;
@@ -45,14 +52,14 @@ inline glm::vec3 textureColor(const Texture& tex, double u, double v) {
       return tex.color;
     case TextureKind::Checker: {
       const double cu = std::floor(u / tex.sizeU), cv = std::floor(v / tex.sizeV);
-      const bool odd = ((std::int64_t(cu) + std::int64_t(cv)) & 1) != 0;
+      const bool odd = ((cellIndex(cu) ^ cellIndex(cv)) & 1) != 0;  // parity of the sum
       const float k = 1.0f - float(tex.variation) * cellHash(cu, cv);
       return (odd ? tex.color2 : tex.color) * k;
     }
     case TextureKind::Brick: {
       // Running bond: every other course shifted by half a brick; mortar along the low edges.
       const double row = std::floor(v / tex.sizeV);
-      const double s = u + ((std::int64_t(row) & 1) ? 0.5 * tex.sizeU : 0.0);
+      const double s = u + ((cellIndex(row) & 1) ? 0.5 * tex.sizeU : 0.0);
       const double col = std::floor(s / tex.sizeU);
       const double lx = s - col * tex.sizeU, ly = v - row * tex.sizeV;
       if (lx < tex.line || ly < tex.line) return tex.color2;

@@ -269,4 +269,22 @@ objects:
   expectRgb(occ::radiance(s, Vec3d(2, 1.2, 2), Vec3d(0, -0.2, -5)), 0, 0, 1);  // out the window
 }
 
+TEST(Radiance, GrazingRaysReachFarCellsWithoutOverflow) {
+  // A ray almost parallel to the ground meets it ~1e300 m away: the cell index must not
+  // overflow (the sanitizer build checks), and the colour is still one of the texture's.
+  const occ::Scene s = scene(R"(
+shading: {ambient: 1, directional: 0}
+materials:
+  chk: {texture: checker, color: 0.9, color2: 0.1, size: 0.5, variation: 0.5}
+objects:
+  - {type: plane, point: [0, 0, 0], normal: [0, 1, 0], material: chk}
+)");
+  for (double dy : {-1e-300, -1e-20, -1e-12}) {
+    const glm::vec3 L = occ::radiance(s, Vec3d(0, 1, 0), Vec3d(1, dy, 0.3));
+    EXPECT_TRUE(std::isfinite(L.r)) << dy;
+    EXPECT_TRUE((L.r > 0.45f - 1e-6f && L.r <= 0.9f) || (L.r > 0.05f - 1e-6f && L.r <= 0.1f))
+        << dy << ": " << L.r;
+  }
+}
+
 }  // namespace
