@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -151,6 +152,7 @@ int run(const Args& a) {
               layout.width(), layout.height(), layout.delta(), layout.guard(), a.ss,
               a.ss == 1 ? "" : "s");
   double totalSeconds = 0, totalRays = 0;
+  const std::clock_t cpu0 = std::clock();  // process CPU time: the speed when cores are shared
   for (const occ::Viewpoint* v : todo) {
     const std::string out = (std::filesystem::path(a.outDir) / (v->name + ".exr")).string();
     const auto t0 = std::chrono::steady_clock::now();
@@ -171,8 +173,11 @@ int run(const Args& a) {
                 out.c_str(), rays / 1e6, seconds, rays / 1e6 / seconds, peak,
                 map.meta.pixelType == occ::PixelType::Float ? "float" : "half");
   }
-  std::printf("total: %.1f Mrays in %.2f s = %.2f Mrays/s\n", totalRays / 1e6, totalSeconds,
-              totalRays / 1e6 / totalSeconds);
+  const double cpuSeconds = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  std::printf("total: %.1f Mrays in %.2f s = %.2f Mrays/s (%.2f s of CPU, %.2f Mrays per CPU second, "
+              "writing included)\n",
+              totalRays / 1e6, totalSeconds, totalRays / 1e6 / totalSeconds, cpuSeconds,
+              totalRays / 1e6 / cpuSeconds);
   return 0;
 }
 
