@@ -1,0 +1,3 @@
+occ_script: 1
+tour: tour_is_self.yaml
+steps: [{wait: 0}]
