@@ -13,6 +13,8 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 ACTION=${1:-build}
 JOBS=${OCC_JOBS:-$(nproc)}
+# Paths relative to the checkout in ccache's keys, so that every clone shares one cache.
+export CCACHE_BASEDIR="$ROOT" CCACHE_NOHASHDIR=1
 
 log() { printf '[setup] %s\n' "$*" >&2; }
 
@@ -21,7 +23,7 @@ PACKAGES=(
   libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxsimd-dev
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri xvfb xauth
-  hugin-tools python3 python3-matplotlib clang libclang-rt-14-dev
+  hugin-tools python3 python3-matplotlib clang libclang-rt-14-dev ccache
 )
 
 as_root() {
@@ -61,7 +63,8 @@ configure_and_build() {  # DIR [cmake args...]
   local dir=$1; shift
   if [ ! -f "$dir/CMakeCache.txt" ]; then
     log "configuring $dir"
-    cmake -S . -B "$dir" "$@" >/dev/null
+    # ccache makes rebuilds of unchanged sources (a second clone, CI) take seconds.
+    cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache "$@" >/dev/null
   fi
   log "building $dir"
   if ! cmake --build "$dir" -j "$JOBS" >"$dir/build.log" 2>&1; then
