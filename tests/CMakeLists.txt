@@ -21,6 +21,10 @@ endfunction()
 foreach(m geometry maps scene render tour play)
   occ_tests(${m})
 endforeach()
+# The render tests measure accuracy against the synthetic scenes' exact radiance.
+if(TARGET occ_test_render)
+  target_link_libraries(occ_test_render PRIVATE occ_scene)
+endif()
 
 # End-to-end: command-line behaviour and playback scripts (tests/cli, tests/tours).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)
