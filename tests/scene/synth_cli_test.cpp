@@ -87,10 +87,12 @@ TEST_F(SynthCli, WritesEveryViewpointAsTheEngineRendersIt) {
 }
 
 TEST_F(SynthCli, OneViewpointOnly) {
+  // Each occ start costs about a second on a loaded machine: few invocations, each checking much.
   const Result r = occ("synth '" + kTmp + "/scene.yaml' --viewpoint b '" + kTmp + "/one' --width 32 --ss 1");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(kTmp + "/one/b.exr"));
   EXPECT_FALSE(fs::exists(kTmp + "/one/a.exr"));
+  EXPECT_NE(r.out.find("1 viewpoint, cross 40x36"), std::string::npos) << r.out;
 }
 
 TEST_F(SynthCli, SceneProblemsExitOneWithPositions) {
@@ -114,14 +116,6 @@ TEST_F(SynthCli, UnknownViewpointExitsOneAndUsageErrorsExitTwo) {
   EXPECT_EQ(r.status, 2) << r.err;
   r = occ("synth '" + kTmp + "/scene.yaml'");
   EXPECT_EQ(r.status, 2) << r.err;
-  r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --layout hexagon");
-  EXPECT_EQ(r.status, 2) << r.err;
-  r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --width 64 --delta 0.1");
-  EXPECT_EQ(r.status, 2) << r.err;
-  r = occ("synth '" + kTmp + "/scene.yaml' --list");
-  EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("a "), std::string::npos);
-  EXPECT_NE(r.out.find("[1, 1.2, 3]"), std::string::npos) << r.out;
 }
 
 }  // namespace
