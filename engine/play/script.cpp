@@ -2,6 +2,7 @@
 
 #include "engine/tour/tour.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -109,7 +110,7 @@ class Parser {
       }
       const std::string key = k.Scalar();
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string msg = "unknown key '" + key + "' in " + where;
+        std::string msg = "unknown key " + describe(k) + " in " + where;  // describe: at most 40 chars
         const std::string near = nearestWord(key, allowed);
         if (!near.empty()) msg += " (did you mean '" + near + "'?)";
         error(km, "unknown-key", msg);
@@ -569,7 +570,7 @@ class Parser {
             "a script is a mapping with 'occ_script', 'tour' and 'steps', got " + describe(root));
       return sc;
     }
-    bool hasVersion = false, hasTour = false;
+    bool hasVersion = false, hasTour = false, hasSteps = false;
     YAML::Node steps;
     SourceMark stepsMark;
     // Size first: pixel coordinates in steps are checked against it.
@@ -612,6 +613,7 @@ class Parser {
           }
         }
       } else if (e.key == "steps") {
+        hasSteps = true;
         steps = e.value;
         stepsMark = markOf(e.value);
       }
@@ -619,7 +621,7 @@ class Parser {
     if (!hasVersion)
       error(markOf(root), "missing", "missing required key 'occ_script' (the format version, 1)");
     if (!hasTour) error(markOf(root), "missing", "missing required key 'tour'");
-    if (!steps) {
+    if (!hasSteps) {
       error(markOf(root), "missing", "missing required key 'steps'");
     } else if (!steps.IsSequence() || steps.size() == 0) {
       error(stepsMark, "type",
@@ -686,7 +688,9 @@ ScriptLoad parseScript(std::string_view text, const std::string& path) {
   } catch (const YAML::Exception& e) {
     const SourceMark m =
         e.mark.is_null() ? SourceMark{} : SourceMark{e.mark.line + 1, e.mark.column + 1};
-    p.error(m, "yaml", "not valid YAML: " + e.msg);
+    // yaml-cpp 0.7 stops runaway nesting with DeepRecursion but gives it the message "bad file".
+    const bool deep = dynamic_cast<const YAML::DeepRecursion*>(&e) != nullptr;
+    p.error(m, "yaml", deep ? std::string("not valid YAML: nested too deeply") : "not valid YAML: " + e.msg);
     out.diagnostics = std::move(p.diags);
     return out;
   }
@@ -698,6 +702,11 @@ ScriptLoad parseScript(std::string_view text, const std::string& path) {
         e.mark.is_null() ? SourceMark{} : SourceMark{e.mark.line + 1, e.mark.column + 1};
     p.error(m, "yaml", e.msg);
   }
+  // In file order, so that a long list reads top to bottom like the script (checks of ids run
+  // after the steps are read).
+  std::stable_sort(p.diags.begin(), p.diags.end(), [](const Diagnostic& a, const Diagnostic& b) {
+    return a.line != b.line ? a.line < b.line : a.column < b.column;
+  });
   out.diagnostics = std::move(p.diags);
   return out;
 }
