@@ -110,13 +110,16 @@ class ViewerInput {
   long restRenders() const { return restRenders_; }
   long movingRenders() const { return movingRenders_; }
 
- private:
-  struct ViewKey {  // what a rendered frame depends on
+  // What a rendered frame depends on (the layers on screen and the frame size), so that a frame
+  // cast in the background can be checked against the view when it is done.
+  struct ViewKey {
     std::vector<SessionLayer> layers;
     int width = 0, height = 0;
     bool operator==(const ViewKey& o) const;
   };
   ViewKey viewKey() const;
+
+ private:
   void refreshHover();
   double degreesPerPixel() const;
 

@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <numeric>
 #include <vector>
@@ -123,7 +124,7 @@ Key mapKey(int key, int mods) {
 }
 
 struct Measure {  // --bench
-  std::vector<double> movingFrameMs, movingLatencyMs, restLatencyMs, restRenderMs, restLoopMs;
+  std::vector<double> movingFrameMs, movingLatencyMs, restLatencyMs, restRenderMs;
 };
 
 double median(std::vector<double> v) {
@@ -171,6 +172,7 @@ class Viewer {
   void act(WindowAction a);
   double scale() const;  // framebuffer pixels per screen coordinate
   void bench();
+  void idle();
 
   std::shared_ptr<const Tour> tour_;
   ViewerOptions opt_;
@@ -180,6 +182,21 @@ class Viewer {
   MiniMap miniMap_;
   std::unique_ptr<Player> player_;
   int failedSteps_ = 0;
+
+  // The full-quality frame of a view at rest, cast on a background thread so that input arriving
+  // meanwhile is answered by the next fast frame instead of waiting for it (interactive runs only;
+  // --frames casts it in line, so a run is reproducible).
+  struct RestJob {
+    bool active = false;
+    std::future<void> done;
+    Frame frame;
+    ViewerInput::ViewKey key;
+    FramePlan plan;
+    double started = 0.0;
+  };
+  RestJob rest_;
+  bool startRestJob(const FramePlan& plan);
+  void collectRestJob();
   bool stoppedReported_ = false;
 
   GLFWwindow* window_ = nullptr;
@@ -358,6 +375,60 @@ void Viewer::screenshot(const std::string& path) {
   writeRgb8Png(path, w, h, rgb);
 }
 
+// Between frames: poll while anything moves or plays; otherwise sleep until an event (or the
+// rest job's wake-up, or 0.1 s for the HUD and background loads) instead of spinning, which would
+// also take the cores from the rest job.
+void Viewer::idle() {
+  const FramePlan next = input_.plan();
+  const bool scripted = player_ && !player_->done();
+  if (opt_.frames == 0 && !scripted && !input_.moving() && (!next.render || rest_.active))
+    glfwWaitEventsTimeout(0.1);
+  else
+    glfwPollEvents();
+}
+
+bool Viewer::startRestJob(const FramePlan& plan) {
+  // Only a single node on screen (a transition is never at rest) whose map is in memory.
+  const auto layers = session_.layers();
+  if (layers.size() != 1 || session_.inTransition()) return false;
+  std::shared_ptr<const RenderMap> map = cache_.get(layers[0].node);
+  if (!map) return false;
+  rest_.active = true;
+  rest_.key = input_.viewKey();
+  rest_.plan = plan;
+  rest_.started = now();
+  const Camera cam = layers[0].camera;
+  const int w = session_.options().width, h = session_.options().height;
+  // The node's exposure scales the linear frame as Session::render does for one layer.
+  const float scale = float(std::exp2(session_.node().exposure));
+  const RenderOptions ro = plan.options;
+  Frame* out = &rest_.frame;
+  rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out] {
+    renderFrame(*map, cam, ro, w, h, *out);
+    if (scale != 1.0f)
+      for (float& v : out->rgb) v *= scale;
+    glfwPostEmptyEvent();  // wakes the event wait of idle() (thread-safe in GLFW)
+  });
+  return true;
+}
+
+void Viewer::collectRestJob() {
+  if (!rest_.active ||
+      rest_.done.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  rest_.done.get();
+  rest_.active = false;
+  // Shown only if the view is still the one it was cast for (else the next rest casts anew).
+  const FramePlan now_ = input_.plan();
+  if (rest_.key == input_.viewKey() && now_.atRest) {
+    std::swap(frame_, rest_.frame);
+    lastRenderMs_ = (now() - rest_.started) * 1e3;
+    lastAtRest_ = true;
+    input_.rendered(rest_.plan);
+    frameDirty_ = true;
+  }
+}
+
 // One frame: time, input, ray cast if planned, tone map, draw.
 void Viewer::frame(double dt) {
   if (player_ && !player_->done()) {
@@ -373,8 +444,11 @@ void Viewer::frame(double dt) {
   } else {
     input_.update(dt);
   }
+  collectRestJob();
   const FramePlan plan = input_.plan();
-  if (plan.render) {
+  const bool inBackground = plan.render && plan.atRest && opt_.frames == 0 &&
+                            (rest_.active || startRestJob(plan));
+  if (plan.render && !inBackground) {
     const double t0 = now();
     const SessionRenderInfo info = session_.render(plan.options, frame_);
     lastRenderMs_ = (now() - t0) * 1e3;
@@ -563,76 +637,90 @@ void Viewer::drawMiniMap() {
 }
 
 // --bench: synthetic drags through ViewerInput, the path the mouse callbacks take. Latency runs
-// from handing the event to ViewerInput to glFinish after the swap of the frame that shows it.
+// from handing the event to ViewerInput to glFinish after the swap of the frame that shows it
+// (a real event also waits in the window system's queue for the next poll: up to one frame).
 void Viewer::bench() {
   const double t00 = now();
   Measure m;
-  auto show = [&](double dt) {
+  std::vector<double> contendedMs;
+  double last = now();
+  auto show = [&] {
+    const double t = now(), dt = t - last;
+    last = t;
     frame(dt);
     glfwSwapBuffers(window_);
     glFinish();
-    glfwPollEvents();
   };
   const int W = session_.options().width, H = session_.options().height;
   const double cx = W / 2.0, cy = H / 2.0;
-  double last = now();
-  auto step = [&] {
-    const double t = now(), dt = t - last;
-    last = t;
-    return dt;
-  };
-  // Settle at rest first (the first frame is cast at rest quality).
-  for (int i = 0; i < 3; ++i) show(step());
+  // The first frame: the map loads, the first rest frame is cast.
+  while (input_.restRenders() == 0) {
+    show();
+    idle();
+  }
   // Moving: a steady drag, 4 pixels a frame.
   input_.mouseButton(true, cx, cy, now());
   for (int i = 0; i < 60; ++i) {
     const double te = now();
     input_.mouseMove(cx + 4.0 * (i + 1), cy, te);
     const double t0 = now();
-    show(step());
+    show();
+    glfwPollEvents();
     const double t1 = now();
     m.movingLatencyMs.push_back((t1 - te) * 1e3);
     m.movingFrameMs.push_back((t1 - t0) * 1e3);
   }
-  // Let go held still (no fling), then rest: one full-quality cast, then the frame is re-shown.
-  last = now();
-  input_.mouseButton(false, cx + 240.0, cy, now() + 1.0);
+  // Let go held still (no fling), five times over.
+  double x = cx + 240.0;
+  input_.mouseButton(false, x, cy, now() + 1.0);
   for (int rep = 0; rep < 5; ++rep) {
-    const long restBefore = input_.restRenders();
-    while (input_.restRenders() == restBefore) {
-      show(step());
-      if (input_.restRenders() != restBefore) m.restRenderMs.push_back(lastRenderMs_);
+    // The rest job starts 0.15 s after the last move; an input right then meets a cast running.
+    const long r0 = input_.restRenders();
+    while (!rest_.active && input_.restRenders() == r0) {
+      show();
+      idle();
     }
-    for (int i = 0; i < 10; ++i) {
-      const double t0 = now();
-      show(step());
-      m.restLoopMs.push_back((now() - t0) * 1e3);
+    double te = now();
+    if (rest_.active) {
+      input_.mouseButton(true, x, cy, te);
+      input_.mouseMove(x += 8.0, cy, te);
+      show();
+      contendedMs.push_back((now() - te) * 1e3);
+      input_.mouseButton(false, x, cy, now() + 1.0);
     }
-    // From rest, one small drag: the first move after rest is cast in the fast mode.
-    const double te = now();
-    input_.mouseButton(true, cx, cy, te);
-    input_.mouseMove(cx + 8.0, cy, te);
-    show(step());
+    // Now wait the rest frame out.
+    const long before = input_.restRenders();
+    while (input_.restRenders() == before) {
+      show();
+      idle();
+    }
+    m.restRenderMs.push_back(lastRenderMs_);
+    // From full rest (the full-quality frame on screen), one small drag.
+    te = now();
+    input_.mouseButton(true, x, cy, te);
+    input_.mouseMove(x += 8.0, cy, te);
+    show();
     m.restLatencyMs.push_back((now() - te) * 1e3);
-    input_.mouseButton(false, cx + 8.0, cy, now() + 1.0);
+    input_.mouseButton(false, x, cy, now() + 1.0);
   }
   const auto mean = [](const std::vector<double>& v) {
     return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
   };
+  const auto maxOf = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  };
   std::printf(
       "{\"width\": %d, \"height\": %d, \"moving_quality\": \"%s\", \"rest_quality\": \"%s\", "
-      "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.2f, \"moving_latency_ms_median\": "
-      "%.2f, \"moving_latency_ms_max\": %.2f, \"rest_render_ms_median\": %.2f, "
-      "\"rest_redisplay_fps\": %.1f, \"rest_to_move_latency_ms_median\": %.2f, "
-      "\"input_during_rest_render_latency_ms_worst\": %.2f, \"seconds\": %.1f}\n",
+      "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.1f, \"moving_latency_ms_median\": "
+      "%.1f, \"moving_latency_ms_max\": %.1f, \"rest_cast_ms_median\": %.1f, "
+      "\"rest_quality_fps\": %.2f, \"latency_from_rest_ms_median\": %.1f, "
+      "\"latency_during_rest_cast_ms_median\": %.1f, \"latency_during_rest_cast_ms_max\": %.1f, "
+      "\"seconds\": %.1f}\n",
       W, H, qualityName(input_.quality().moving).c_str(),
       qualityName(input_.quality().rest).c_str(), 1e3 / mean(m.movingFrameMs),
-      median(m.movingFrameMs), median(m.movingLatencyMs),
-      *std::max_element(m.movingLatencyMs.begin(), m.movingLatencyMs.end()),
-      median(m.restRenderMs), 1e3 / mean(m.restLoopMs), median(m.restLatencyMs),
-      *std::max_element(m.restRenderMs.begin(), m.restRenderMs.end()) +
-          median(m.restLatencyMs),
-      now() - t00);
+      median(m.movingFrameMs), median(m.movingLatencyMs), maxOf(m.movingLatencyMs),
+      median(m.restRenderMs), 1e3 / median(m.restRenderMs), median(m.restLatencyMs),
+      median(contendedMs), maxOf(contendedMs), now() - t00);
   std::fflush(stdout);
 }
 
@@ -678,13 +766,7 @@ int Viewer::run() {
                 << player_->nextStep() << " of " << opt_.script->steps.size() << "\n";
       stoppedReported_ = true;
     }
-    // At rest with the full-quality frame on screen, sleep until an event (or a short timeout,
-    // for the HUD's clock and background loads) instead of spinning.
-    const FramePlan next = input_.plan();
-    if (!fixed && !next.render && !input_.moving() && !(player_ && !player_->done()))
-      glfwWaitEventsTimeout(0.1);
-    else
-      glfwPollEvents();
+    idle();
   }
   return failedSteps_ > 0 ? 1 : 0;
 }

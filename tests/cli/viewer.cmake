@@ -8,3 +8,20 @@ add_executable(occ_test_viewer ${viewer_test_srcs})
 target_link_libraries(occ_test_viewer PRIVATE occ_viewer_input GTest::gtest GTest::gtest_main)
 target_compile_definitions(occ_test_viewer PRIVATE OCC_TEST_TMP="${OCC_TEST_TMP}")
 gtest_discover_tests(occ_test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
+
+# End to end under Xvfb (tests/viewer/xvfb_test.sh), after the demo maps (the fixture of
+# tests/cli/play.cmake). Skipped (77) when xvfb-run is missing.
+add_executable(occ_viewer_png_compare ${CMAKE_CURRENT_SOURCE_DIR}/viewer/png_compare.cpp)
+target_link_libraries(occ_viewer_png_compare PRIVATE OpenImageIO::OpenImageIO)
+set(_view_sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/xvfb_test.sh)
+foreach(mode script hud)
+  add_test(NAME view.xvfb_${mode}
+           COMMAND sh ${_view_sh} ${mode} $<TARGET_FILE:occ> $<TARGET_FILE:occ_viewer_png_compare>
+                   ${OCC_TEST_TMP}/view-${mode}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(view.xvfb_${mode} PROPERTIES FIXTURES_REQUIRED play_maps LABELS viewer
+                       SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
+add_test(NAME view.no_display COMMAND sh ${_view_sh} nodisplay $<TARGET_FILE:occ>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(view.no_display PROPERTIES FIXTURES_REQUIRED play_maps LABELS viewer TIMEOUT 60)
