@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 namespace occ::cli {
 
 namespace {
@@ -56,6 +59,22 @@ void ProgressBar::draw(double f) {
                int(std::lround(f * 100.0)), elapsed);
   std::fflush(stderr);
   drawn_ = true;
+}
+
+QuietStderr::QuietStderr() {
+  std::fflush(stderr);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (null < 0) return;
+  saved_ = ::dup(2);
+  if (saved_ >= 0) ::dup2(null, 2);
+  ::close(null);
+}
+
+QuietStderr::~QuietStderr() {
+  if (saved_ < 0) return;
+  std::fflush(stderr);
+  ::dup2(saved_, 2);
+  ::close(saved_);
 }
 
 }  // namespace occ::cli

@@ -45,4 +45,17 @@ class ProgressBar {
   std::mutex mutex_;
 };
 
+// While it lives, stderr (file descriptor 2) goes to /dev/null: image libraries (libpng, libjpeg)
+// print their own messages about a damaged file, and the command's one-line error says it all.
+class QuietStderr {
+ public:
+  QuietStderr();
+  ~QuietStderr();
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
 }  // namespace occ::cli

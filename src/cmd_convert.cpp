@@ -90,7 +90,11 @@ int run(const Options& o) {
   if (o.hfov > 0) popt.hfovDeg = o.hfov;
   if (o.vfov > 0) popt.vfovDeg = o.vfov;
   popt.maxBytes = budget;
-  occ::EnvMap src = occ::loadPanoramaOrMap(o.in, popt);
+  occ::EnvMap src;
+  {
+    const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
+    src = occ::loadPanoramaOrMap(o.in, popt);
+  }
 
   const auto counts = occ::sanitizeTexels(
       src, o.negatives == "clamp" ? occ::NegativePolicy::Clamp : occ::NegativePolicy::Keep);

@@ -347,6 +347,38 @@ float srgbToLinear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
+// Guard texels whose direction is exactly a texel centre of the used part of the same map
+// (cylinder and latlong column wrap, latlong's pole crossing for even W) become exact copies of
+// that texel, so that the band agrees with the texels it repeats to the last bit.
+void copyCoincidentGuardTexels(EnvMap& m) {
+  const Layout& l = m.layout;
+  if (l.guard() == 0) return;
+  const int w = m.width(), h = m.height();
+  if (l.kind() == LayoutKind::Cross || l.kind() == LayoutKind::CrossEA) {
+    // A cylinder's columns wrap with period W on every row, the redundant rows too (there the
+    // direction is owned by the other cylinder, so the test below would not see it).
+    const int G = l.guard(), W = w - 2 * G;
+    tbb::parallel_for(0, h, [&](int j) {
+      for (int g = 0; g < G; ++g) {
+        std::memcpy(m.texel(g, j), m.texel(g + W, j), 3 * sizeof(float));
+        std::memcpy(m.texel(G + W + g, j), m.texel(G + g, j), 3 * sizeof(float));
+      }
+    });
+  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+    for (int j = r.begin(); j != r.end(); ++j)
+      for (int i = 0; i < w; ++i) {
+        if (!l.inGuard(i, j)) continue;
+        const Vec2d p = l.toPixel(l.texelDirection(i, j));
+        const double cx = std::floor(p.x) + 0.5, cy = std::floor(p.y) + 0.5;
+        if (!(std::abs(p.x - cx) < 1e-6 && std::abs(p.y - cy) < 1e-6)) continue;
+        const int si = int(cx), sj = int(cy);
+        if (si < 0 || sj < 0 || si >= w || sj >= h || l.inGuard(si, sj)) continue;
+        std::memcpy(m.texel(i, j), m.texel(si, sj), 3 * sizeof(float));
+      }
+  });
+}
+
 }  // namespace
 
 // ---- Guard bands ------------------------------------------------------------------------------
@@ -427,6 +459,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress)
       Resampler<SM, DM>(sm, dm, levels, out.rgb.data(), dst.width(), dst.height()).run(counter);
     });
   });
+  copyCoincidentGuardTexels(out);
   counter.finish();
   return out;
 }

@@ -1,0 +1,273 @@
+// Resampling between layouts: round-trip quality, energy preservation, no seam, guard bands,
+// and the policies (NaN/Inf/negatives, half/float).
+#include "engine/maps/convert.hpp"
+#include "tests/maps/maps_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace occ {
+namespace {
+
+using test::fill;
+
+constexpr int kW = 512;  // latlong width of the synthetic panoramas: 512 x 256
+
+EnvMap latlong(const test::Radiance& f, int w = kW) {
+  return fill(Layout::fromWidth(LayoutKind::LatLong, w, 0), f);
+}
+
+// A smooth sky with a sun: a disc of radius 0.03 rad (about 2.5 texels at kW) at 2000 times
+// the sky, holding about a third of the energy (real HDRIs look like this).
+Vec3d sunny(const Vec3d& d) {
+  const Vec3d sun = glm::normalize(Vec3d(0.3, 0.6, -0.7));
+  const double inSun = std::acos(std::clamp(glm::dot(d, sun), -1.0, 1.0)) < 0.03 ? 2000.0 : 0.0;
+  return test::smooth(d) + Vec3d(inSun, 0.9 * inSun, 0.8 * inSun);
+}
+
+TEST(Convert, SmoothRoundTripThroughCrossIsAbove45dB) {
+  const EnvMap src = latlong(test::smooth);
+  const EnvMap cross = convert(src, Layout::fromDelta(LayoutKind::Cross, kTwoPi / kW));
+  const EnvMap back = convert(cross, src.layout);
+  ASSERT_EQ(back.layout, src.layout);
+  EXPECT_GE(test::psnr(src, back), 45.0);
+}
+
+TEST(Convert, SmoothRoundTripThroughEveryLayoutIsAbove45dB) {
+  const EnvMap src = latlong(test::smooth);
+  for (LayoutKind k : kAllLayouts) {
+    if (k == LayoutKind::LatLong) continue;
+    const EnvMap mid = convert(src, Layout::fromDelta(k, kTwoPi / kW));
+    const EnvMap back = convert(mid, src.layout);
+    EXPECT_GE(test::psnr(src, back), 45.0) << layoutName(k);
+  }
+}
+
+// A detailed image, waves 8 texels long: the round trip's error is what the filters predict.
+// One pass is a box over the destination texel (one source texel wide) times the bilinear tent:
+// transfer sinc(f) sinc^2(f) at f = 1/8 cycles per texel; two passes lose 1 - H^2 of each wave's
+// amplitude (0.3), three waves of independent phase: RMS <= 0.3 (1 - H^2) sqrt(3 / 2).
+TEST(Convert, DetailedRoundTripErrorIsWhatTheResolutionPredicts) {
+  const double delta = kTwoPi / kW;
+  const EnvMap src = latlong(test::detailed(8 * delta));
+  const EnvMap back = convert(convert(src, Layout::fromDelta(LayoutKind::Cross, delta)), src.layout);
+  auto sinc = [](double x) { return std::sin(kPi * x) / (kPi * x); };
+  const double f = 1.0 / 8.0, H = sinc(f) * sinc(f) * sinc(f);
+  const double predicted = 0.3 * (1 - H * H) * std::sqrt(1.5);
+  const double measured = test::rms(src, back);
+  EXPECT_LE(measured, predicted) << "predicted " << predicted;
+  // ... and the detail is not simply blurred away: far below the waves' own RMS (0.37).
+  EXPECT_LT(measured, 0.25 * 0.3 * std::sqrt(1.5));
+}
+
+TEST(Convert, EnergyIsPreservedWithinHalfAPercentForEveryLayout) {
+  const EnvMap src = latlong(sunny);
+  const MapStats in = mapStats(src);
+  for (LayoutKind k : kAllLayouts) {
+    for (double scale : {1.0, 0.5, 2.0}) {  // same resolution, twice finer, twice coarser
+      const EnvMap out = convert(src, Layout::fromDelta(k, scale * kTwoPi / kW));
+      const MapStats s = mapStats(out);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(s.meanRgb[c] / in.meanRgb[c], 1.0, 0.005)
+            << layoutName(k) << " delta x" << scale << " channel " << c;
+      // ... and back to latlong.
+      const MapStats back = mapStats(convert(out, src.layout));
+      EXPECT_NEAR(back.meanLuminance / in.meanLuminance, 1.0, 0.005) << layoutName(k) << " back";
+    }
+  }
+}
+
+// Bilinear lookups across the seam |y| = |z| (and the leaf tips, the latlong wrap, cube edges)
+// read the guard band: their error must be no larger there than elsewhere.
+TEST(Convert, NoSeamInBilinearLookups) {
+  const EnvMap src = latlong(test::smooth, 1024);
+  for (LayoutKind k : {LayoutKind::Cross, LayoutKind::CrossEA, LayoutKind::Clover, LayoutKind::Octahedral,
+                       LayoutKind::Cube}) {
+    const EnvMap m = convert(src, Layout::fromDelta(k, kTwoPi / 256));
+    double seamMax = 0, elsewhereMax = 0;
+    int seamCount = 0;
+    // Directions on a fine grid of the sphere; "at the seam" means within one texel of
+    // |y| = |z| (where the owner cylinder changes).
+    const int n = 400;
+    for (int a = 0; a < n; ++a)
+      for (int b = 1; b < n; ++b) {
+        const Vec3d d = fromLatLong((a + 0.37) / n * kTwoPi - kPi, (b + 0.21) / n * kPi - kHalfPi);
+        const double e = glm::length(test::lookup(m, d) - test::smooth(d));
+        const double seamDist = std::abs(std::abs(d.y) - std::abs(d.z));
+        if (seamDist < m.layout.delta()) {
+          seamMax = std::max(seamMax, e);
+          ++seamCount;
+        } else {
+          elsewhereMax = std::max(elsewhereMax, e);
+        }
+      }
+    ASSERT_GT(seamCount, 500) << layoutName(k);
+    if (k == LayoutKind::Clover || k == LayoutKind::Octahedral) {
+      // The squares' two parts meet along |a| = |b| (octahedral: the diagonal, where the
+      // parametrisation has a kink; clover: the leaves touch at the tips, leaving no room for a
+      // band). Bilinear taps there mix the parts: the error is first order in delta, a known
+      // property of these layouts (measured 8x and 13x the smooth error at delta = 2 pi / 256).
+      EXPECT_LE(seamMax, 20 * elsewhereMax) << layoutName(k) << ": seam " << seamMax << ", elsewhere " << elsewhereMax;
+      EXPECT_LT(seamMax, 0.01) << layoutName(k);
+    } else {
+      EXPECT_LE(seamMax, 1.05 * elsewhereMax) << layoutName(k) << ": seam " << seamMax << ", elsewhere " << elsewhereMax;
+    }
+    EXPECT_LT(elsewhereMax, 0.01) << layoutName(k);
+  }
+}
+
+TEST(Convert, EveryTexelOfTheOutputIsFinite) {
+  const EnvMap src = latlong(sunny, 256);
+  for (LayoutKind k : kAllLayouts) {
+    const EnvMap out = convert(src, Layout::fromDelta(k, kTwoPi / 300));
+    const TexelCounts c = countTexels(out);
+    EXPECT_EQ(c.nan + c.inf, 0) << layoutName(k);
+  }
+}
+
+TEST(Convert, SameLayoutIsAnExactCopy) {
+  const EnvMap src = latlong(sunny, 256);
+  const EnvMap out = convert(src, src.layout);
+  EXPECT_EQ(out.rgb, src.rgb);
+}
+
+TEST(Convert, ReportsProgressFromTheCallingThreadEndingAtOne) {
+  const EnvMap src = latlong(test::smooth, 256);
+  std::vector<double> seen;
+  const auto caller = std::this_thread::get_id();
+  bool otherThread = false;
+  convert(src, Layout::fromDelta(LayoutKind::Cross, kTwoPi / 256), [&](double f) {
+    otherThread |= std::this_thread::get_id() != caller;
+    seen.push_back(f);
+  });
+  ASSERT_FALSE(seen.empty());
+  EXPECT_FALSE(otherThread);
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  for (std::size_t k = 1; k < seen.size(); ++k) EXPECT_GE(seen[k], seen[k - 1]);
+}
+
+TEST(Convert, DefaultDeltaIsTheSourceResolution) {
+  EXPECT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, 1000, 0))), kTwoPi / 1000);
+  EXPECT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromDelta(LayoutKind::Cube, 0.02))), 0.02);
+}
+
+// ---- Guard bands ------------------------------------------------------------------------------
+
+TEST(WithGuard, LatlongGuardTexelsAreExactCopiesOfWrapAndPole) {
+  const EnvMap m = latlong(sunny, 64);
+  const EnvMap g = withGuard(m, 4);
+  ASSERT_EQ(g.width(), 72);
+  ASSERT_EQ(g.height(), 40);
+  auto same = [](const float* a, const float* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; };
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 64; ++i) ASSERT_TRUE(same(g.texel(i + 4, j + 4), m.texel(i, j)));
+  for (int j = 0; j < 32; ++j) {
+    EXPECT_TRUE(same(g.texel(0, j + 4), m.texel(60, j))) << j;   // left guard wraps
+    EXPECT_TRUE(same(g.texel(71, j + 4), m.texel(3, j))) << j;   // right guard wraps
+  }
+  // Above the north pole: row -1 is row 0 half a turn round.
+  for (int i = 0; i < 64; ++i) {
+    EXPECT_TRUE(same(g.texel(i + 4, 3), m.texel((i + 32) % 64, 0))) << i;
+    EXPECT_TRUE(same(g.texel(i + 4, 0), m.texel((i + 32) % 64, 3))) << i;
+    EXPECT_TRUE(same(g.texel(i + 4, 36), m.texel((i + 32) % 64, 31))) << i;
+  }
+}
+
+TEST(WithGuard, CrossColumnsWrapExactlyAndShrinkingRestoresTheMap) {
+  const EnvMap src = latlong(sunny, 128);
+  const EnvMap m = convert(src, Layout::fromDelta(LayoutKind::Cross, kTwoPi / 128, 4));
+  const EnvMap g = withGuard(m, 8);
+  const int W = 128, Hb4 = m.height() / 2, Hb8 = g.height() / 2;
+  for (int b = 0; b < 2; ++b)
+    for (int jl = 0; jl < Hb4; ++jl) {
+      const float* a = m.texel(4, b * Hb4 + jl);
+      const float* c = g.texel(8, b * Hb8 + jl + 4);
+      ASSERT_EQ(a[0], c[0]);
+      // Column -1 of the new band is column W-1.
+      const float* e = g.texel(7, b * Hb8 + jl + 4);
+      const float* f = m.texel(4 + W - 1, b * Hb4 + jl);
+      ASSERT_EQ(e[1], f[1]) << b << " " << jl;
+    }
+  EXPECT_EQ(withGuard(g, 4).rgb, m.rgb);
+}
+
+TEST(WithGuard, GuardTexelsHoldTheirDirectionsRadiance) {
+  for (LayoutKind k : {LayoutKind::Cross, LayoutKind::Clover, LayoutKind::Octahedral, LayoutKind::CrossEA,
+                       LayoutKind::Cube, LayoutKind::LatLong}) {
+    const Layout l0 = Layout::fromDelta(k, kTwoPi / 256, k == LayoutKind::LatLong ? 0 : 1);
+    const EnvMap g = withGuard(fill(l0, test::smooth), 6);
+    double maxErr = 0;
+    for (int j = 0; j < g.height(); ++j)
+      for (int i = 0; i < g.width(); ++i) {
+        if (!g.layout.inGuard(i, j)) continue;
+        const Vec3d want = test::smooth(g.layout.texelDirection(i, j));
+        const float* t = g.texel(i, j);
+        maxErr = std::max(maxErr, glm::length(Vec3d(t[0], t[1], t[2]) - want));
+      }
+    EXPECT_LT(maxErr, 0.01) << layoutName(k);
+  }
+}
+
+// ---- Policies ---------------------------------------------------------------------------------
+
+TEST(Policy, NanInfAndNegatives) {
+  EnvMap m = EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, 8, 0));
+  for (float& v : m.rgb) v = 1.0f;
+  m.texel(0, 0)[0] = std::numeric_limits<float>::quiet_NaN();
+  m.texel(1, 0)[1] = std::numeric_limits<float>::infinity();
+  m.texel(2, 0)[2] = -std::numeric_limits<float>::infinity();
+  m.texel(3, 0)[0] = -0.003f;
+  m.texel(4, 0)[1] = 7.0f;  // the largest finite green
+  EnvMap kept = m;
+  const TexelCounts c = sanitizeTexels(kept);
+  EXPECT_EQ(c.nan, 1);
+  EXPECT_EQ(c.inf, 2);
+  EXPECT_EQ(c.negative, 1);
+  EXPECT_EQ(kept.texel(0, 0)[0], 0.0f);
+  EXPECT_EQ(kept.texel(1, 0)[1], 7.0f);
+  EXPECT_EQ(kept.texel(2, 0)[2], 0.0f);
+  EXPECT_EQ(kept.texel(3, 0)[0], -0.003f);
+  const TexelCounts after = countTexels(kept);
+  EXPECT_EQ(after.nan + after.inf, 0);
+  EXPECT_EQ(after.negative, 1);
+  EnvMap clamped = m;
+  sanitizeTexels(clamped, NegativePolicy::Clamp);
+  EXPECT_EQ(clamped.texel(3, 0)[0], 0.0f);
+  EXPECT_EQ(countTexels(clamped).negative, 0);
+}
+
+TEST(Policy, HalfWhenItFitsFloatForASunOrTinyValues) {
+  EnvMap m = latlong(test::smooth, 64);
+  PixelTypeChoice c = chooseMapPixelType(m);
+  EXPECT_EQ(c.type, PixelType::Half) << c.reason;
+  EXPECT_EQ(c.reason.rfind("half: ", 0), 0u);
+  m.texel(10, 10)[0] = 1.5e5f;  // a sun beyond half's 65504
+  c = chooseMapPixelType(m);
+  EXPECT_EQ(c.type, PixelType::Float);
+  EXPECT_NE(c.reason.find("65504"), std::string::npos) << c.reason;
+  m.texel(10, 10)[0] = 65504.0f;  // exactly half's largest still fits
+  EXPECT_EQ(chooseMapPixelType(m).type, PixelType::Half);
+  EnvMap dark = latlong([](const Vec3d&) { return Vec3d(2e-5); }, 64);
+  c = chooseMapPixelType(dark);
+  EXPECT_EQ(c.type, PixelType::Float);
+  EXPECT_NE(c.reason.find("smallest normal"), std::string::npos) << c.reason;
+}
+
+TEST(Stats, LatlongOfAConstantHasThatMeanAndFourPi) {
+  const EnvMap m = latlong([](const Vec3d&) { return Vec3d(0.5, 1.0, 2.0); }, 128);
+  const MapStats s = mapStats(m);
+  EXPECT_NEAR(s.meanLuminance, luminance(0.5, 1.0, 2.0), 1e-6);
+  EXPECT_NEAR(s.solidAngle, kFourPi, 1e-9);
+  EXPECT_EQ(s.usedTexels, 128 * 64);
+  EXPECT_DOUBLE_EQ(s.usedFraction, 1.0);
+  EXPECT_NEAR(s.minLuminance, s.maxLuminance, 1e-6);
+  const MapStats c = mapStats(convert(m, Layout::fromDelta(LayoutKind::Cross, kTwoPi / 128)));
+  EXPECT_NEAR(c.meanLuminance, luminance(0.5, 1.0, 2.0), 1e-5);
+  // 2 / pi of the cylinders' W x H, less the guard band: 128 x 41 blocks in 136 x 49.
+  EXPECT_NEAR(c.usedFraction, 2.0 / kPi * (128.0 * 41) / (136.0 * 49), 0.01);
+}
+
+}  // namespace
+}  // namespace occ
