@@ -122,7 +122,7 @@ int run(const Options& o) {
   const int n = int(script.steps.size());
   const int digits = int(std::to_string(n).size());
   int failed = 0, frames = 0;
-  double renderSeconds = 0.0;
+  double renderSeconds = 0.0, renderCpu = 0.0;
   int recordFrames = 0;
   double recordSeconds = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -141,7 +141,8 @@ int run(const Options& o) {
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
     frames += r.framesRendered;
-    if (r.framesRendered > 0) renderSeconds += secs;
+    renderSeconds += r.renderSeconds;
+    renderCpu += r.renderCpuSeconds;
     if (isRecord) recordFrames += r.framesRendered, recordSeconds += secs;
     const std::string place = occ::stepPlace(script, step);
     if (!r.ok) {
@@ -163,19 +164,26 @@ int run(const Options& o) {
     if (!o.quiet) std::cout << "contact sheet: " << o.contactSheet << "\n";
   }
   if (!o.quiet) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "%s: %d step%s, %d failed; %d frames rendered at %dx%d, quality %s, in %.2f s "
-                  "(%.2f s total)",
-                  script.file.c_str(), n, n == 1 ? "" : "s", failed, frames, script.width,
-                  script.height, o.quality.empty() ? script.quality.c_str() : o.quality.c_str(),
-                  renderSeconds, total);
-    std::cout << buf;
-    if (recordFrames > 0 && recordSeconds > 0.0) {
-      std::snprintf(buf, sizeof buf, "; recording %.1f frames/s", recordFrames / recordSeconds);
-      std::cout << buf;
-    }
-    std::cout << "\n";
+    // The playback speed: frames over the time spent rendering them (map loads and file writes
+    // left out), per wall-clock second and per CPU-second of all threads; then the recordings'
+    // speed with their file writes.
+    auto f = [](const char* fmt, auto... v) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, fmt, v...);
+      return std::string(buf);
+    };
+    std::string line = script.file + ": " + std::to_string(n) + (n == 1 ? " step, " : " steps, ") +
+                       std::to_string(failed) + " failed; " +
+                       f("%d frame%s at %dx%d, quality %s", frames, frames == 1 ? "" : "s",
+                         script.width, script.height,
+                         o.quality.empty() ? script.quality.c_str() : o.quality.c_str());
+    if (frames > 0 && renderSeconds > 0.0)
+      line += f(": rendering %.1f frames/s (%.1f frames per CPU-second)", frames / renderSeconds,
+                renderCpu > 0.0 ? frames / renderCpu : 0.0);
+    if (recordFrames > 0 && recordSeconds > 0.0)
+      line += f(", recording %.1f frames/s with file writes", recordFrames / recordSeconds);
+    line += f("; %.2f s in all", total);
+    std::cout << line << "\n";
   }
   return failed > 0 || player.nextStep() < n ? 1 : 0;
 }

@@ -6,8 +6,10 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <sstream>
 
@@ -122,7 +124,11 @@ std::unique_ptr<Playback> openPlayback(const Script& script) {
   if (!errors.empty()) throw PlayError(joinDiagnostics(errors));
   auto p = std::make_unique<Playback>();
   p->tour = std::make_shared<const Tour>(std::move(t.tour));
-  p->cache = std::make_unique<NodeCache>(*p->tour);
+  // No background prefetch: the player waits for every map it shows anyway, so prefetching the
+  // neighbours would only load maps a script may never look at, competing for the cores.
+  NodeCacheOptions co;
+  co.background = false;
+  p->cache = std::make_unique<NodeCache>(*p->tour, co);
   SessionOptions so;
   so.width = script.width;
   so.height = script.height;
@@ -164,7 +170,11 @@ std::string Player::stateLine() const {
 bool Player::renderNow(StepResult& r) {
   // Every layer's map first: a frame must not depend on how far the background thread got.
   for (const auto& l : session_.layers()) cache_.wait(l.node);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();  // process CPU time, every render thread included
   const SessionRenderInfo info = session_.render(render_, frame_);
+  r.renderSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.renderCpuSeconds += double(std::clock() - c0) / CLOCKS_PER_SEC;
   if (info.mapMissing) {
     std::string why;
     for (const auto& l : session_.layers())

@@ -50,6 +50,12 @@ struct StepResult {
   std::vector<std::string> written;  // files written by the step (frames, snapshots, diffs)
   std::optional<double> rmse;        // expect_image
   int framesRendered = 0;
+  // Wall-clock seconds spent in Session::render for this step (map loads and file writes not
+  // included): the playback speed is framesRendered / renderSeconds.
+  double renderSeconds = 0.0;
+  // CPU seconds of the whole process over the same renders (all threads): on a machine shared
+  // with other work, frames per CPU-second still measures the renderer.
+  double renderCpuSeconds = 0.0;
   double time = 0.0;  // playback time when the step ended
 };
 
@@ -68,7 +74,8 @@ struct Playback {
   std::unique_ptr<Session> session;
 };
 // Loads the script's tour, checks every map's header (so a missing or corrupt map fails before
-// the first step) and starts a session of the script's size. Throws PlayError.
+// the first step) and starts a session of the script's size. The cache has no background
+// thread: maps load when first shown. Throws PlayError.
 std::unique_ptr<Playback> openPlayback(const Script& script);
 
 class Player {

@@ -31,9 +31,11 @@ function(occ_play_test name rc regex)
 endfunction()
 
 # The demo walks, as the README plays them (recording, contact sheet).
+# (At quality fast to keep the suite quick; the README plays it at the script's balanced.)
 occ_play_test(house_walk 0
   "tours/house/walk.yaml: [0-9]+ steps, 0 failed"
-  tours/house/walk.yaml --out ${_play_out}/house --contact-sheet ${_play_out}/house/contact-sheet.png)
+  tours/house/walk.yaml --out ${_play_out}/house --quality fast
+  --contact-sheet ${_play_out}/house/contact-sheet.png)
 occ_play_test(outdoors_walk 0
   "tours/outdoors/walk.yaml: [0-9]+ steps, 0 failed"
   tours/outdoors/walk.yaml --out ${_play_out}/outdoors --quality fast)
@@ -42,10 +44,10 @@ occ_play_test(outdoors_walk 0
 occ_play_test(steps 0
   "tests/tours/steps.yaml: 27 steps, 0 failed"
   tests/tours/steps.yaml --out ${_play_out}/steps --contact-sheet ${_play_out}/steps/sheet.png)
-occ_play_test(quiet 0 ""
-  tests/tours/steps.yaml --out ${_play_out}/quiet --quiet --threads 1)
-
 # Every failure message.
+occ_play_test(quiet 1
+  "^tests/tours/fail-expect.yaml:9:5: error: expect: expected node 'kitchen'"
+  tests/tours/fail-expect.yaml --out ${_play_out}/quiet --quiet)
 occ_play_test(fail_expect 1
   "tests/tours/fail-expect.yaml:9:5: error: expect: expected node 'kitchen'; saw study yaw -97.1 pitch 0.0 fov 90.0"
   tests/tours/fail-expect.yaml --out ${_play_out}/fail-expect)

@@ -18,7 +18,7 @@ steps:
   - expect: {selected: vase, node: hall}
 
   - follow: to-study
-  - record: {duration: 1.0, to: frames/to-study-%03d.png}
+  - record: {duration: 0.6, to: frames/to-study-%03d.png}
   - expect: {node: study, yaw: [-100, -94], in_transition: false, visible: [screen]}
   - snapshot: study.png
   - follow: to-hall
@@ -47,8 +47,8 @@ steps:
   - expect: {node: living, in_transition: true}
   - record: {duration: 0.7, to: frames/to-living-%03d.png}
   - expect: {node: living, yaw: [20, 28], in_transition: false}
-  - look: {yaw: -90, duration: 1.0, async: true}
-  - record: {duration: 1.0, to: frames/living-pan-%03d.png}
+  - look: {yaw: -90, duration: 0.8, async: true}
+  - record: {duration: 0.8, to: frames/living-pan-%03d.png}
   - expect: {yaw: [-90.5, -89.5], visible: [to-kitchen]}
   - snapshot: living.png
 
