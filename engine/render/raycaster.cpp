@@ -295,6 +295,52 @@ inline Px sample(const Texels& t, float px, float py) {
   }
 }
 
+// The lane-wise part of point and bilinear sampling: texel index and fractions of a whole
+// chunk of coordinates computed 8 at a time (the clamps and float -> int conversions are most
+// of a scalar tap's cost), leaving only the 1 or 4 texel loads per pixel to the scalar loop.
+// Same clamping rules as sample<S>.
+template <Sampling S>
+inline void prepareTaps(const Texels& t, const float* cx, const float* cy, int n,
+                        std::int32_t* idx, float* fx, float* fy) {
+  using B = simd::Batch;
+  using I = simd::IBatch;
+  const B zero(0.0f);
+  const B wMax(float(t.w - 1)), hMax(float(t.h - 1));
+  const I w(t.w);
+  for (int k = 0; k < n; k += simd::kLanes) {
+    B x = B::load_aligned(cx + k), y = B::load_aligned(cy + k);
+    if constexpr (S == Sampling::Bilinear) {
+      x = x - B(0.5f);
+      y = y - B(0.5f);
+    }
+    // max(x, 0) first: a NaN lane becomes 0 (maxps returns its second operand for NaN).
+    x = xsimd::min(xsimd::max(x, zero), wMax);
+    y = xsimd::min(xsimd::max(y, zero), hMax);
+    I i = xsimd::to_int(x), j = xsimd::to_int(y);  // truncation = floor for x >= 0
+    if constexpr (S == Sampling::Bilinear) {
+      i = xsimd::min(i, I(t.w - 2));
+      j = xsimd::min(j, I(t.h - 2));
+      (x - xsimd::to_float(i)).store_aligned(fx + k);
+      (y - xsimd::to_float(j)).store_aligned(fy + k);
+    }
+    (j * w + i).store_aligned(idx + k);
+  }
+}
+
+template <Sampling S>
+inline Px tapPrepared(const Texels& t, std::int32_t idx, float fx, float fy) {
+  const std::size_t o = std::size_t(std::uint32_t(idx));
+  if constexpr (S == Sampling::Point) {
+    return load(t, o);
+  } else {
+    const std::size_t w = std::size_t(t.w);
+    const Px a = load(t, o), b = load(t, o + 1), c = load(t, o + w), d = load(t, o + w + 1);
+    const Px top = add(a, mul(splat(fx), _mm_sub_ps(b, a)));
+    const Px bot = add(c, mul(splat(fx), _mm_sub_ps(d, c)));
+    return add(top, mul(splat(fy), _mm_sub_ps(bot, top)));
+  }
+}
+
 // ---- The hot loop ------------------------------------------------------------------------
 
 constexpr int kChunk = 64;      // pixels whose coordinates are computed before sampling
@@ -361,6 +407,8 @@ void renderBand(const Map& map, const Job& job, int y0, int y1) {
   const int W = out.width;
   alignas(64) float cx[kChunk + simd::kLanes], cy[kChunk + simd::kLanes];
   alignas(16) float acc[kChunk * 4];
+  alignas(64) std::int32_t idx[kChunk + simd::kLanes];
+  alignas(64) float fx[kChunk + simd::kLanes], fy[kChunk + simd::kLanes];
   const float inv = 1.0f / float(job.nss);
   const int ystep = Dup ? 2 : 1;
   for (int y = y0; y < y1; y += ystep) {
@@ -375,16 +423,27 @@ void renderBand(const Map& map, const Job& job, int y0, int y1) {
         const float x0 = float(k0) * step + (Dup ? 2.0f * job.ox[s] : job.ox[s]);
         const float py = float(y) + (Dup ? 2.0f * job.oy[s] : job.oy[s]);
         coords<Simd>(map, v, x0, step, py, n, cx, cy);
-        if (s == 0) {
+        if constexpr (Simd && (S == Sampling::Point || S == Sampling::Bilinear)) {
+          prepareTaps<S>(job.tex, cx, cy, n, idx, fx, fy);
+          if (s == 0) {
+            for (int k = 0; k < n; ++k)
+              storeAcc(acc + 4 * k, tapPrepared<S>(job.tex, idx[k], fx[k], fy[k]));
+          } else {
+            for (int k = 0; k < n; ++k)
+              storeAcc(acc + 4 * k, add(loadAcc(acc + 4 * k),
+                                        tapPrepared<S>(job.tex, idx[k], fx[k], fy[k])));
+          }
+        } else if (s == 0) {
           for (int k = 0; k < n; ++k) storeAcc(acc + 4 * k, sample<S>(job.tex, cx[k], cy[k]));
         } else {
           for (int k = 0; k < n; ++k)
             storeAcc(acc + 4 * k, add(loadAcc(acc + 4 * k), sample<S>(job.tex, cx[k], cy[k])));
         }
       }
+      if (job.nss > 1)  // once per chunk: the average of the samples
+        for (int k = 0; k < n; ++k) storeAcc(acc + 4 * k, mul(loadAcc(acc + 4 * k), splat(inv)));
       for (int k = 0; k < n; ++k) {
-        Px p = loadAcc(acc + 4 * k);
-        if (job.nss > 1) p = mul(p, splat(inv));
+        const Px p = loadAcc(acc + 4 * k);
         if constexpr (Dup) {
           const int x = 2 * (k0 + k);
           const int cols = std::min(2, W - x);
