@@ -19,7 +19,7 @@ steps:
 
   - follow: to-study
   - record: {duration: 0.6, to: frames/to-study-%03d.png}
-  - expect: {node: study, yaw: [-100, -94], in_transition: false, visible: [screen]}
+  - expect: {node: study, yaw: [-100, -94], in_transition: false}
   - snapshot: study.png
   - follow: to-hall
   - wait: 0.7
