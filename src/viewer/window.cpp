@@ -16,6 +16,7 @@
 #include <imgui.h>
 
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +27,7 @@
 #include <future>
 #include <iostream>
 #include <numeric>
+#include <thread>
 #include <vector>
 
 namespace occ::viewer {
@@ -173,6 +175,9 @@ class Viewer {
   double scale() const;  // framebuffer pixels per screen coordinate
   void bench();
   void idle();
+  void toneMapBands(const Frame& f, double ev, ToneMap tm, std::vector<std::uint8_t>& out);
+  std::vector<Frame> bandFrames_;
+  std::vector<std::vector<std::uint8_t>> bandRgb8_;
 
   std::shared_ptr<const Tour> tour_;
   ViewerOptions opt_;
@@ -215,9 +220,10 @@ class Viewer {
   double messageUntil_ = 0.0;
 
   // HUD numbers.
-  double fps_ = 0.0, lastRenderMs_ = 0.0;
+  double fps_ = 0.0, lastRenderMs_ = 0.0, lastToneMs_ = 0.0, lastToneOnlyMs_ = 0.0;  // cast; tone map + upload
   bool lastAtRest_ = true;
   long framesShown_ = 0;
+  long casts_ = 0;  // frames with new content (the HUD's fps counts these, not redraws)
 };
 
 double Viewer::scale() const {
@@ -375,6 +381,28 @@ void Viewer::screenshot(const std::string& path) {
   writeRgb8Png(path, w, h, rgb);
 }
 
+// occ::toneMapToSrgb8 (the shared tone map, unchanged) over horizontal bands in parallel: at
+// 1280x800 on one core it costs several times the fast cast (measured: docs/viewer.md). The band
+// buffers are kept, so a stable size allocates nothing.
+void Viewer::toneMapBands(const Frame& f, double ev, ToneMap tm, std::vector<std::uint8_t>& out) {
+  const int w = f.width, h = f.height;
+  const std::size_t n = std::size_t(w) * h * 3;
+  out.resize(n);
+  const int bands = std::clamp(int(std::thread::hardware_concurrency()) * 2, 1, std::max(h, 1));
+  bandFrames_.resize(std::size_t(bands));
+  bandRgb8_.resize(std::size_t(bands));
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int y0 = h * b / bands, y1 = h * (b + 1) / bands;
+    const std::size_t from = std::size_t(y0) * w * 3, to = std::size_t(y1) * w * 3;
+    Frame& bf = bandFrames_[std::size_t(b)];
+    bf.width = w, bf.height = y1 - y0;
+    bf.rgb.assign(f.rgb.begin() + std::ptrdiff_t(from), f.rgb.begin() + std::ptrdiff_t(to));
+    toneMapToSrgb8(bf, ev, tm, bandRgb8_[std::size_t(b)]);
+    std::copy(bandRgb8_[std::size_t(b)].begin(), bandRgb8_[std::size_t(b)].end(),
+              out.begin() + std::ptrdiff_t(from));
+  });
+}
+
 // Between frames: poll while anything moves or plays; otherwise sleep until an event (or the
 // rest job's wake-up, or 0.1 s for the HUD and background loads) instead of spinning, which would
 // also take the cores from the rest job.
@@ -424,6 +452,7 @@ void Viewer::collectRestJob() {
     std::swap(frame_, rest_.frame);
     lastRenderMs_ = (now() - rest_.started) * 1e3;
     lastAtRest_ = true;
+    ++casts_;
     input_.rendered(rest_.plan);
     frameDirty_ = true;
   }
@@ -453,13 +482,16 @@ void Viewer::frame(double dt) {
     const SessionRenderInfo info = session_.render(plan.options, frame_);
     lastRenderMs_ = (now() - t0) * 1e3;
     lastAtRest_ = plan.atRest;
+    ++casts_;
     input_.rendered(plan, !info.mapMissing);
     frameDirty_ = true;
   }
   // Exposure is the last step: a new exposure re-tone-maps the frame, it does not re-cast it.
   if (frameDirty_ || shownExposure_ != input_.quality().exposureEv) {
-    toneMapToSrgb8(frame_, input_.quality().exposureEv, input_.quality().toneMap, rgb8_);
+    const double t0 = now();
+    toneMapBands(frame_, input_.quality().exposureEv, input_.quality().toneMap, rgb8_);
     shownExposure_ = input_.quality().exposureEv;
+    lastToneOnlyMs_ = (now() - t0) * 1e3;
     glBindTexture(GL_TEXTURE_2D, texture_);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     if (frame_.width != texW_ || frame_.height != texH_) {
@@ -471,6 +503,7 @@ void Viewer::frame(double dt) {
                       rgb8_.data());
     }
     frameDirty_ = false;
+    lastToneMs_ = (now() - t0) * 1e3;
   }
   draw();
 }
@@ -579,7 +612,11 @@ void Viewer::drawHud() {
                    ImGuiWindowFlags_NoInputs);
   const TourNode& n = session_.node();
   ImGui::Text("%s", n.title.empty() ? n.id.c_str() : n.title.c_str());
-  ImGui::Text("%.1f fps   last frame %.1f ms", fps_, lastRenderMs_);
+  // Frames cast per second: at rest the window only redraws (on events), so it shows no rate.
+  if (input_.moving() || fps_ > 0.0)
+    ImGui::Text("%.1f fps   last cast %.1f ms", fps_, lastRenderMs_);
+  else
+    ImGui::Text("still   last cast %.1f ms", lastRenderMs_);
   const Quality& q = input_.quality();
   if (q.live)
     ImGui::Text("%s: %s", lastAtRest_ ? "at rest" : "moving",
@@ -642,7 +679,7 @@ void Viewer::drawMiniMap() {
 void Viewer::bench() {
   const double t00 = now();
   Measure m;
-  std::vector<double> contendedMs;
+  std::vector<double> contendedMs, castMs, toneMs, toneOnlyMs;
   double last = now();
   auto show = [&] {
     const double t = now(), dt = t - last;
@@ -669,6 +706,9 @@ void Viewer::bench() {
     const double t1 = now();
     m.movingLatencyMs.push_back((t1 - te) * 1e3);
     m.movingFrameMs.push_back((t1 - t0) * 1e3);
+    castMs.push_back(lastRenderMs_);
+    toneMs.push_back(lastToneMs_);
+    toneOnlyMs.push_back(lastToneOnlyMs_);
   }
   // Let go held still (no fling), five times over.
   double x = cx + 240.0;
@@ -711,14 +751,18 @@ void Viewer::bench() {
   };
   std::printf(
       "{\"width\": %d, \"height\": %d, \"moving_quality\": \"%s\", \"rest_quality\": \"%s\", "
-      "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.1f, \"moving_latency_ms_median\": "
+      "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.1f, \"moving_cast_ms_median\": %.1f, "
+      "\"moving_tonemap_upload_ms_median\": %.1f, \"moving_tonemap_ms_median\": %.1f, "
+      "\"moving_latency_ms_median\": "
       "%.1f, \"moving_latency_ms_max\": %.1f, \"rest_cast_ms_median\": %.1f, "
       "\"rest_quality_fps\": %.2f, \"latency_from_rest_ms_median\": %.1f, "
       "\"latency_during_rest_cast_ms_median\": %.1f, \"latency_during_rest_cast_ms_max\": %.1f, "
       "\"seconds\": %.1f}\n",
       W, H, qualityName(input_.quality().moving).c_str(),
       qualityName(input_.quality().rest).c_str(), 1e3 / mean(m.movingFrameMs),
-      median(m.movingFrameMs), median(m.movingLatencyMs), maxOf(m.movingLatencyMs),
+      median(m.movingFrameMs), median(castMs), median(toneMs), median(toneOnlyMs),
+      median(m.movingLatencyMs),
+      maxOf(m.movingLatencyMs),
       median(m.restRenderMs), 1e3 / median(m.restRenderMs), median(m.restLatencyMs),
       median(contendedMs), maxOf(contendedMs), now() - t00);
   std::fflush(stdout);
@@ -731,7 +775,7 @@ int Viewer::run() {
     return 0;
   }
   double last = glfwGetTime(), fpsFrom = last;
-  int fpsFrames = 0;
+  long fpsCasts = 0;
   const bool fixed = opt_.frames > 0;
   while (!quit_ && !glfwWindowShouldClose(window_)) {
     const double t = glfwGetTime();
@@ -754,11 +798,16 @@ int Viewer::run() {
       std::cerr << "occ view: " << message_ << "\n";
     }
     glfwSwapBuffers(window_);
-    if (lastFrame) break;
-    ++fpsFrames;
+    if (lastFrame) {
+      if (player_ && !player_->done())
+        std::cerr << "occ view: " << opt_.script->file << ": at step " << player_->nextStep() + 1
+                  << " of " << opt_.script->steps.size() << " after " << framesShown_
+                  << " frames\n";
+      break;
+    }
     if (t - fpsFrom >= 0.5) {
-      fps_ = fpsFrames / (t - fpsFrom);
-      fpsFrom = t, fpsFrames = 0;
+      fps_ = double(casts_ - fpsCasts) / (t - fpsFrom);
+      fpsFrom = t, fpsCasts = casts_;
     }
     if (player_ && player_->done() && player_->nextStep() < int(opt_.script->steps.size()) &&
         !stoppedReported_) {
