@@ -336,6 +336,8 @@ int run(const Args& a) {
                 dupMs);
   }
 
+  std::fflush(stdout);
+
   // ---- The trade ----
   std::vector<double> budgets = a.quick ? std::vector<double>{5e5}
                                         : std::vector<double>{5e5, 2e6, 8e6};
@@ -356,7 +358,7 @@ int run(const Args& a) {
                                            occ::Sampling::Bicubic};
   const std::vector<int> sss = a.quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16};
   const std::vector<bool> mips = a.quick ? std::vector<bool>{true} : std::vector<bool>{true, false};
-  const int tradeFrames = a.quick ? 3 : 7;
+  const int tradeFrames = a.quick ? 3 : 5;
 
   const std::string csvPath = a.out + "/trade.csv";
   std::ofstream csv(csvPath);

@@ -1,5 +1,6 @@
 #include "engine/render/raycaster.hpp"
 
+#include "engine/maps/convert.hpp"
 #include "engine/render/raycaster_detail.hpp"
 #include "engine/render/simd_mapping.hpp"
 
@@ -46,27 +47,6 @@ namespace {
 // Mip levels stop once a level's texels are coarser than this (a part about 30 texels wide):
 // no view of a few pixels needs less, and every level keeps its own guard band.
 constexpr double kCoarsestDelta = 0.2;
-
-// A map with another guard band: every target texel takes the source texel whose centre is its
-// direction. With the same kind and delta the texel grids coincide (the guard only shifts them),
-// so this copies exactly; the guard texels' directions continue the parametrisation (columns
-// wrap, rows continue over the pole), which toPixel folds back onto their owners.
-std::vector<float> reguardToRgba(const EnvMap& src, const Layout& dst) {
-  std::vector<float> out(std::size_t(dst.texelCount()) * 4, 0.0f);
-  const int w = dst.width(), h = dst.height();
-  const int sw = src.width(), sh = src.height();
-  tbb::parallel_for(0, h, [&](int j) {
-    for (int i = 0; i < w; ++i) {
-      const Vec2d p = src.layout.toPixel(dst.texelDirection(i, j));
-      const int si = std::clamp(int(std::floor(p.x)), 0, sw - 1);
-      const int sj = std::clamp(int(std::floor(p.y)), 0, sh - 1);
-      const float* t = src.texel(si, sj);
-      float* o = out.data() + (std::size_t(j) * w + i) * 4;
-      o[0] = t[0], o[1] = t[1], o[2] = t[2], o[3] = 0.0f;
-    }
-  });
-  return out;
-}
 
 // Bilinear tap of an RGBA level at continuous pixel coordinates (double; used off the hot path).
 void bilinearRgba(const RenderMap::Level& lv, double px, double py, double rgb[3]) {
@@ -129,7 +109,10 @@ std::shared_ptr<const RenderMap> RenderMap::prepare(EnvMap map) {
   rm->meta_ = map.meta;
   Level base;
   base.layout = target;
-  if (map.layout.guard() == kRenderGuard) {
+  // Latlong files have guard 0: the maps module's withGuard fills the band (columns wrap, rows
+  // continue over the pole).
+  if (map.layout.guard() != kRenderGuard) map = withGuard(map, kRenderGuard);
+  {
     base.rgba.resize(std::size_t(target.texelCount()) * 4);
     const std::size_t n = std::size_t(target.texelCount());
     for (std::size_t k = 0; k < n; ++k) {
@@ -138,8 +121,6 @@ std::shared_ptr<const RenderMap> RenderMap::prepare(EnvMap map) {
       base.rgba[4 * k + 2] = map.rgb[3 * k + 2];
       base.rgba[4 * k + 3] = 0.0f;
     }
-  } else {
-    base.rgba = reguardToRgba(map, target);
   }
   map.rgb = {};  // release the RGB copy before building the levels
   rm->levels_.push_back(std::move(base));
