@@ -32,7 +32,9 @@ std::string fmtG(double v) {
 }
 
 std::string rgbText(const double* c) {
-  return "[" + fmtG(c[0]) + ", " + fmtG(c[1]) + ", " + fmtG(c[2]) + "]";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "[%.4g, %.4g, %.4g]", c[0], c[1], c[2]);
+  return buf;
 }
 
 // The frame number put into a pattern the loader checked (one %d / %Nd / %0Nd, '%%' for '%').

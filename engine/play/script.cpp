@@ -27,8 +27,13 @@ const std::vector<std::string>& stepNames() {
 std::string stepPlace(const Script& script, const Step& step) {
   std::string out = script.file;
   if (step.mark.line > 0) {
-    out += ":" + std::to_string(step.mark.line);
-    if (step.mark.column > 0) out += ":" + std::to_string(step.mark.column);
+    // Appended piece by piece: `":" + std::to_string(n)` trips GCC 12's false -Wrestrict.
+    out += ':';
+    out += std::to_string(step.mark.line);
+    if (step.mark.column > 0) {
+      out += ':';
+      out += std::to_string(step.mark.column);
+    }
   }
   return out;
 }
