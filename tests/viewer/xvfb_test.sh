@@ -9,7 +9,12 @@
 # Exit 77 (CTest SKIP_RETURN_CODE) when xvfb-run is not installed.
 set -u
 mode=$1 occ=$2
-xvfb() { xvfb-run -a -s "-screen 0 1280x800x24" "$@"; }
+# Under the sanitizer build, Mesa and Xlib keep allocations until exit that LeakSanitizer reports
+# as leaks; they are not ours (occ_test_viewer keeps leak detection for the viewer's own logic).
+xvfb() {
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    xvfb-run -a -s "-screen 0 1280x800x24" "$@"
+}
 if [ "$mode" = nodisplay ]; then
   out=$(env -u DISPLAY -u WAYLAND_DISPLAY "$occ" view tours/house/tour.yaml 2>&1)
   rc=$?
