@@ -349,4 +349,30 @@ TEST_F(Fixture, ResizeReachesTheSessionAndPicking) {
   EXPECT_NEAR(session->camera().yaw, -80 * 90.0 / 640, 1e-9);
 }
 
+TEST_F(Fixture, AScriptKeepsTheSessionClockInputStillMoves) {
+  // With a playback script the player advances the session; update() must not advance it too.
+  const Vec2d p = pixelOf(0);
+  input->mouseButton(true, p.x, p.y, 0.0);
+  input->mouseButton(false, p.x, p.y, 0.0);
+  ASSERT_TRUE(session->inTransition());
+  input->key(Key::Right, true);
+  input->update(1.0, false);
+  EXPECT_EQ(session->time(), 0.0);
+  EXPECT_TRUE(session->inTransition());
+  const double yaw = session->camera().yaw;
+  input->update(0.5, true);
+  EXPECT_EQ(session->time(), 0.5);
+  EXPECT_NEAR(wrapDegrees(session->camera().yaw - yaw), 45.0, 1e-9);
+}
+
+TEST_F(Fixture, InfoTextGoesAwayWhenTheNodeChanges) {
+  const Vec2d info = pixelOf(1);
+  input->mouseButton(true, info.x, info.y, 0.0);
+  input->mouseButton(false, info.x, info.y, 0.0);
+  ASSERT_EQ(input->infoShown(), 1);
+  session->goTo("kitchen");
+  input->update(0.01);
+  EXPECT_EQ(input->infoShown(), -1);
+}
+
 }  // namespace
