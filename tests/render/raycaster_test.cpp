@@ -207,7 +207,9 @@ TEST(Render, ExtremeSizes) {
       renderFrame(*map, {20, 10, 90}, o, w, h, f);
       ASSERT_EQ(f.rgb.size(), std::size_t(w) * h * 3);
       EXPECT_TRUE(allFinite(f)) << w << "x" << h;
-      if (!dup) EXPECT_LT(maxRelDiff(f, referenceRender(*map, {20, 10, 90}, w, h)), 2e-3);
+      if (!dup) {
+        EXPECT_LT(maxRelDiff(f, referenceRender(*map, {20, 10, 90}, w, h)), 2e-3);
+      }
     }
   }
 }
