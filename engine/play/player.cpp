@@ -332,6 +332,17 @@ void Player::begin() {
               r.message = "pixel " + rgbText(seen) + "; " + stateLine();
             }
           } else if constexpr (std::is_same_v<T, ExpectImageStep>) {
+            Frame g;
+            if (!options_.updateGoldens) {
+              // The golden first: a missing one fails without loading a map to render.
+              try {
+                g = readGolden(a.golden);
+              } catch (const std::exception& e) {
+                r.ok = false;
+                r.message = e.what();
+                return;
+              }
+            }
             if (!renderNow(r)) return;
             r.framesRendered = 1;
             if (options_.updateGoldens) {
@@ -339,14 +350,6 @@ void Player::begin() {
               writeFrameExr(frame_, 0.0, a.golden);
               r.written.push_back(a.golden);
               r.message = "wrote golden " + a.golden;
-              return;
-            }
-            Frame g;
-            try {
-              g = readGolden(a.golden);
-            } catch (const std::exception& e) {
-              r.ok = false;
-              r.message = e.what();
               return;
             }
             if (g.width != frame_.width || g.height != frame_.height) {
