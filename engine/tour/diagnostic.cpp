@@ -59,6 +59,10 @@ std::string nearestWord(std::string_view word, const std::vector<std::string>& c
   std::string best;
   int bestD = limit + 1;
   for (const auto& c : candidates) {
+    // The distance is at least the difference in length: skipping those keeps the answer and
+    // keeps a 10 MB key from costing a 10M-row table per candidate.
+    const size_t gap = word.size() > c.size() ? word.size() - c.size() : c.size() - word.size();
+    if (gap >= size_t(bestD)) continue;
     const int d = editDistance(word, c);
     if (d < bestD) {
       bestD = d;

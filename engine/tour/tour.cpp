@@ -145,7 +145,7 @@ class Parser {
       }
       const std::string key = k.Scalar();
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string msg = "unknown key '" + key + "' in " + where;
+        std::string msg = "unknown key " + describe(k) + " in " + where;  // describe: at most 40 chars
         const std::string near = nearestWord(key, allowed);
         if (!near.empty()) msg += " (did you mean '" + near + "'?)";
         error(km, "unknown-key", msg);
