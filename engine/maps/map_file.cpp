@@ -23,7 +23,10 @@
 #include <mutex>
 #include <thread>
 
+#include <csignal>
+
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 namespace occ {
@@ -53,6 +56,54 @@ std::int64_t fileSize(const std::string& path) {
   std::error_code ec;
   const auto n = fs::file_size(path, ec);
   return ec ? -1 : std::int64_t(n);
+}
+
+// The size of a fixed-size attribute type of OpenEXR's, -1 for the others.
+int fixedAttributeSize(const std::string& type) {
+  static const std::pair<const char*, int> sizes[] = {
+      {"int", 4},        {"float", 4},       {"double", 8},     {"compression", 1},
+      {"lineOrder", 1},  {"envmap", 1},      {"deepImageState", 1}, {"box2i", 16},
+      {"box2f", 16},     {"v2i", 8},         {"v2f", 8},        {"v2d", 16},
+      {"v3i", 12},       {"v3f", 12},        {"v3d", 24},       {"m33f", 36},
+      {"m33d", 72},      {"m44f", 64},       {"m44d", 128},     {"rational", 8},
+      {"timecode", 8},   {"keycode", 28},    {"chromaticities", 32}, {"tiledesc", 9}};
+  for (const auto& [name, bytes] : sizes)
+    if (type == name) return bytes;
+  return -1;
+}
+
+std::uint32_t littleEndian32(const char* p) {
+  return std::uint32_t(std::uint8_t(p[0])) | std::uint32_t(std::uint8_t(p[1])) << 8 |
+         std::uint32_t(std::uint8_t(p[2])) << 16 | std::uint32_t(std::uint8_t(p[3])) << 24;
+}
+
+// True when a chlist, preview or stringvector value is exactly `v` long by its own contents.
+bool valueFillsItsSize(const std::string& type, const std::string& v) {
+  const std::size_t n = v.size();
+  if (type == "chlist") {  // (name\0, 16 bytes)* then \0
+    std::size_t p = 0;
+    while (p < n && v[p] != '\0') {
+      const std::size_t end = v.find('\0', p);
+      if (end == std::string::npos || end - p > 255) return false;
+      p = end + 1 + 16;
+    }
+    return p + 1 == n;
+  }
+  if (type == "preview") {  // width, height, then width * height RGBA bytes
+    if (n < 8) return false;
+    const std::uint64_t w = littleEndian32(v.data()), h = littleEndian32(v.data() + 4);
+    return 8 + w * h * 4 == n;
+  }
+  // stringvector: (int32 length, bytes)*
+  std::size_t p = 0;
+  while (p < n) {
+    if (n - p < 4) return false;
+    const std::int32_t len = std::int32_t(littleEndian32(v.data() + p));
+    p += 4;
+    if (len < 0 || std::size_t(len) > n - p) return false;
+    p += std::size_t(len);
+  }
+  return true;
 }
 
 // Walks the first header's attribute list (name\0 type\0 int32 size, data) before OpenEXR parses
@@ -86,7 +137,22 @@ void checkHeaderBytes(const std::string& path) {
     if (n < 0 || pos + n > size)
       throw MapError(path + ": corrupt OpenEXR header (attribute '" + name + "' of " +
                      std::to_string(n) + " bytes in a file of " + std::to_string(size) + ")");
-    in.seekg(n, std::ios::cur);
+    // OpenEXR reads several types by their contents, not by the size field: a value that
+    // disagrees with its size would desynchronise its parser from this walk, and its next
+    // "size" (any 32-bit number) would then be allocated (found by fuzz_map: a 1 KiB file
+    // asking for 925 MB). So the value must fill exactly its size.
+    const std::string bad = path + ": corrupt OpenEXR header (attribute '" + name + "' of type " +
+                            type + " does not fill its " + std::to_string(n) + " bytes)";
+    if (const int fixed = fixedAttributeSize(type); fixed >= 0) {
+      if (n != fixed) throw MapError(bad);
+      in.seekg(n, std::ios::cur);
+    } else if (type == "chlist" || type == "preview" || type == "stringvector") {
+      std::string v(std::size_t(n), '\0');
+      if (!in.read(v.data(), n)) throw MapError(path + ": truncated OpenEXR header");
+      if (!valueFillsItsSize(type, v)) throw MapError(bad);
+    } else {
+      in.seekg(n, std::ios::cur);  // read by its size (string, floatvector, unknown types)
+    }
     pos += n;
   }
 }
@@ -167,6 +233,68 @@ std::string what(const std::exception& e) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
 }
+
+// Temporary files being written, for removal when SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT
+// ends the process mid-write. The handler may only call async-signal-safe functions, so the
+// paths live in fixed slots (no allocation, no lock): a slot is 0 free, 1 being filled, 2 ready.
+constexpr int kPendingSlots = 32;
+constexpr std::size_t kPendingPathMax = 4096;
+struct PendingSlot {
+  std::atomic<int> state{0};
+  char path[kPendingPathMax];
+};
+PendingSlot pendingSlots[kPendingSlots];
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void removePendingOnSignal(int sig) {
+  for (PendingSlot& s : pendingSlots)
+    if (s.state.load() == 2) ::unlink(s.path);
+  // SA_RESETHAND restored the default action: the process ends as the signal says (status too).
+  ::raise(sig);
+}
+
+// Installed once, on the first atomic write, for the signals whose action is still the default
+// (a handler or SIG_IGN someone else set, e.g. nohup's, is left alone).
+void installSignalCleanup() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) || old.sa_handler != SIG_DFL)
+        continue;
+      struct sigaction sa {};
+      sa.sa_handler = removePendingOnSignal;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESETHAND;
+      ::sigaction(sig, &sa, nullptr);
+    }
+  });
+}
+
+// Registers a temporary file for removal on a fatal signal while it exists (RAII).
+class PendingFile {
+ public:
+  explicit PendingFile(const std::string& path) {
+    if (path.size() >= kPendingPathMax) return;  // cannot happen on Linux (PATH_MAX)
+    for (int i = 0; i < kPendingSlots; ++i) {
+      int expected = 0;
+      if (pendingSlots[i].state.compare_exchange_strong(expected, 1)) {
+        std::memcpy(pendingSlots[i].path, path.c_str(), path.size() + 1);
+        pendingSlots[i].state.store(2);
+        slot_ = i;
+        return;
+      }
+    }
+  }
+  ~PendingFile() {
+    if (slot_ >= 0) pendingSlots[slot_].state.store(0);
+  }
+  PendingFile(const PendingFile&) = delete;
+  PendingFile& operator=(const PendingFile&) = delete;
+
+ private:
+  int slot_ = -1;
+};
 
 }  // namespace
 
@@ -255,6 +383,7 @@ void writeFileAtomically(const std::string& path,
   if (fs::is_directory(target, ec)) throw MapError(path + ": is a directory");
   // A fresh name beside the target (same file system, so rename is atomic); created with
   // O_EXCL so two writers never share it, mode 0666 minus the umask like any new file.
+  installSignalCleanup();
   std::string tmp;
   for (int attempt = 0;; ++attempt) {
     std::string name = ".";
@@ -269,6 +398,9 @@ void writeFileAtomically(const std::string& path,
     if (errno != EEXIST || attempt > 100)
       throw MapError(path + ": cannot create a file in " + dir.string() + ": " + std::strerror(errno));
   }
+  // From here until the rename, a fatal signal removes the temporary file (the target is
+  // untouched either way).
+  PendingFile pending(tmp);
   try {
     write(tmp);
   } catch (...) {

@@ -53,7 +53,9 @@ void writeMap(const EnvMap& map, const std::string& path);
 
 // The atomic-write helper every writer uses: calls write(tmpPath) with a fresh temporary path in
 // path's directory, then renames it to path. On any exception the temporary file is removed and
-// the exception propagates; path is untouched.
+// the exception propagates; path is untouched. SIGINT, SIGTERM, SIGHUP or SIGQUIT during the
+// write (when their action is the default) remove the temporary file before the process ends as
+// the signal says: an interrupted command leaves the previous file and nothing else.
 void writeFileAtomically(const std::string& path,
                          const std::function<void(const std::string& tmpPath)>& write);
 
