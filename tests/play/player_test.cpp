@@ -16,15 +16,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Maps named "cVALUE.exr" are a constant radiance VALUE in every channel.
+// Maps named "cVALUE.exr" are a constant radiance VALUE in every channel; "gVALUE.exr" add a
+// ramp over the texels, so that what a frame shows depends on the camera.
 occ::MapSource constantMaps() {
   occ::MapSource s;
   const occ::Layout layout = occ::Layout::fromDelta(occ::LayoutKind::Cross, 0.1, occ::kRenderGuard);
   s.estimateBytes = [layout](const std::string&) { return occ::loadPeakBytesEstimate(layout); };
   s.load = [layout](const std::string& path) {
-    const float v = std::stof(fs::path(path).stem().string().substr(1));
+    const std::string stem = fs::path(path).stem().string();
+    const float v = std::stof(stem.substr(1));
     occ::EnvMap m = occ::EnvMap::allocate(layout);
-    for (auto& x : m.rgb) x = v;
+    for (size_t k = 0; k < m.rgb.size(); ++k)
+      m.rgb[k] = stem[0] == 'g' ? v + 0.01f * float((k / 3) % 101) : v;
     return m;
   };
   return s;
@@ -55,11 +58,12 @@ struct Fixture {
   std::unique_ptr<occ::NodeCache> cache;
   std::unique_ptr<occ::Session> session;
 
-  Fixture(const std::string& name, const std::string& steps, double fps = 10.0) {
+  Fixture(const std::string& name, const std::string& steps, double fps = 10.0,
+          const std::string& tourText = kTour) {
     dir = fs::path(OCC_TEST_TMP) / ("play-" + name);
     fs::remove_all(dir);
     fs::create_directories(dir);
-    std::ofstream(dir / "tour.yaml") << kTour;
+    std::ofstream(dir / "tour.yaml") << tourText;
     const std::string text = "occ_script: 1\ntour: tour.yaml\nsize: [32, 18]\nfps: " +
                              std::to_string(fps) + "\nquality: balanced\nsteps:\n" + steps;
     const std::string path = (dir / "script.yaml").string();
@@ -309,17 +313,27 @@ TEST(Player, GoldenImagesRoundTripAndAMismatchWritesADifferenceImage) {
 }
 
 TEST(Player, PlaybackIsDeterministic) {
+  // Ramp maps: every frame depends on the camera, the transition and the weights.
+  std::string tour = kTour;
+  tour.replace(tour.find("c0.25.exr"), 9, "g0.25.exr");
+  tour.replace(tour.find("c4.exr"), 6, "g4.exr");
   const std::string steps =
       "  - look: {yaw: 30, duration: 0.4, async: true}\n  - follow: to-b\n"
       "  - record: {duration: 0.3, to: r%d.exr}\n";
   std::vector<std::vector<float>> runs;
   for (int k = 0; k < 2; ++k) {
-    Fixture f("det" + std::to_string(k), steps);
+    Fixture f("det" + std::to_string(k), steps, 10.0, tour);
     occ::Player p = f.player();
     for (const auto& r : runAll(p)) ASSERT_TRUE(r.ok) << r.message;
     runs.push_back(p.frame().rgb);
   }
   EXPECT_EQ(runs[0], runs[1]);
+  // And the frames do vary: a second look elsewhere gives another picture.
+  Fixture f("det-other", "  - look: {yaw: 120, pitch: 30}\n  - record: {duration: 0.1, to: o%d.exr}\n",
+            10.0, tour);
+  occ::Player p = f.player();
+  for (const auto& r : runAll(p)) ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_NE(p.frame().rgb, runs[0]);
 }
 
 TEST(Player, OpenPlaybackNamesTheNodeWhoseMapDoesNotLoad) {
