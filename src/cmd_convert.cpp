@@ -160,3 +160,9 @@ int run(const Options& o) {
 }
 
 }  // namespace
+
+// OpenImageIO 2.4 leaks its error string when ImageInput::geterror() reports a truncated file;
+// in a sanitizer build LeakSanitizer would turn `occ convert`'s exit status 1 into 23.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:OpenImageIO_v2_4::ImageInput::geterror\n";
+}

@@ -165,3 +165,9 @@ TEST(Input, NaNAndNegativesAreNotErrors) {
 
 }  // namespace
 }  // namespace occ
+
+// OpenImageIO 2.4 leaks its error string (93 bytes) when ImageInput::geterror() reports a
+// truncated file; LeakSanitizer would fail the sanitizer build on it. Only that frame is muted.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:OpenImageIO_v2_4::ImageInput::geterror\n";
+}
