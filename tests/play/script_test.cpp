@@ -15,7 +15,9 @@ namespace {
 
 // A tour the scripts can name (its maps need not exist: the loader reads the graph only).
 std::string writeTour() {
-  const fs::path dir = fs::path(OCC_TEST_TMP) / "play-script";
+  // One folder per test: CTest runs the tests of this file in parallel processes.
+  const fs::path dir = fs::path(OCC_TEST_TMP) / "play-script" /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
   fs::create_directories(dir / "tour");
   const fs::path tour = dir / "tour" / "tour.yaml";
   std::ofstream(tour) << R"(occ_tour: 1

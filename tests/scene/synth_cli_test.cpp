@@ -18,7 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kTmp = std::string(OCC_TEST_TMP) + "/synth_cli";
+// One folder per test: CTest runs the tests of this file in parallel processes.
+std::string testDir() {
+  return std::string(OCC_TEST_TMP) + "/synth_cli/" +
+         ::testing::UnitTest::GetInstance()->current_test_info()->name();
+}
 
 // A small scene whose maps are float (a sun of 1e5 large enough for coarse texel centres).
 constexpr const char* kScene = R"(
@@ -50,7 +54,7 @@ std::string slurp(const std::string& path) {
 }
 
 Result occ(const std::string& args) {
-  const std::string out = kTmp + "/stdout.txt", err = kTmp + "/stderr.txt";
+  const std::string out = testDir() + "/stdout.txt", err = testDir() + "/stderr.txt";
   const std::string cmd = std::string("'") + OCC_BINARY + "' " + args + " >'" + out + "' 2>'" + err + "'";
   const int raw = std::system(cmd.c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
@@ -60,26 +64,26 @@ class SynthCli : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!fs::exists(OCC_BINARY)) GTEST_SKIP() << "occ not built: " << OCC_BINARY;
-    fs::remove_all(kTmp);
-    fs::create_directories(kTmp);
-    std::ofstream(kTmp + "/scene.yaml") << kScene;
+    fs::remove_all(testDir());
+    fs::create_directories(testDir());
+    std::ofstream(testDir() + "/scene.yaml") << kScene;
   }
 };
 
 TEST_F(SynthCli, WritesEveryViewpointAsTheEngineRendersIt) {
-  const Result r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/maps' --width 48 --ss 4 --layout octahedral");
+  const Result r = occ("synth '" + testDir() + "/scene.yaml' '" + testDir() + "/maps' --width 48 --ss 4 --layout octahedral");
   ASSERT_EQ(r.status, 0) << r.err;
-  const occ::Scene scene = occ::loadScene(kTmp + "/scene.yaml");
+  const occ::Scene scene = occ::loadScene(testDir() + "/scene.yaml");
   const occ::Layout layout = occ::Layout::fromWidth(occ::LayoutKind::Octahedral, 48,
                                                     occ::defaultGuard(occ::LayoutKind::Octahedral));
   for (const char* name : {"a", "b"}) {
-    const std::string path = kTmp + "/maps/" + name + ".exr";
+    const std::string path = testDir() + "/maps/" + name + ".exr";
     ASSERT_TRUE(fs::exists(path)) << path;
     const occ::EnvMap got = occ::readMap(path);
     const occ::EnvMap want = occ::renderViewpoint(scene, *occ::findViewpoint(scene, name), layout, 4);
     EXPECT_TRUE(got.layout == want.layout) << name;
     EXPECT_EQ(got.meta.pixelType, occ::PixelType::Float) << name;
-    EXPECT_EQ(got.meta.source, kTmp + "/scene.yaml#" + name);
+    EXPECT_EQ(got.meta.source, testDir() + "/scene.yaml#" + name);
     EXPECT_EQ(got.meta.createdBy, "occ synth");
     EXPECT_EQ(got.rgb, want.rgb) << name;
   }
@@ -88,33 +92,33 @@ TEST_F(SynthCli, WritesEveryViewpointAsTheEngineRendersIt) {
 
 TEST_F(SynthCli, OneViewpointOnly) {
   // Each occ start costs about a second on a loaded machine: few invocations, each checking much.
-  const Result r = occ("synth '" + kTmp + "/scene.yaml' --viewpoint b '" + kTmp + "/one' --width 32 --ss 1");
+  const Result r = occ("synth '" + testDir() + "/scene.yaml' --viewpoint b '" + testDir() + "/one' --width 32 --ss 1");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_TRUE(fs::exists(kTmp + "/one/b.exr"));
-  EXPECT_FALSE(fs::exists(kTmp + "/one/a.exr"));
+  EXPECT_TRUE(fs::exists(testDir() + "/one/b.exr"));
+  EXPECT_FALSE(fs::exists(testDir() + "/one/a.exr"));
   EXPECT_NE(r.out.find("1 viewpoint, cross 40x36"), std::string::npos) << r.out;
 }
 
 TEST_F(SynthCli, SceneProblemsExitOneWithPositions) {
-  std::ofstream(kTmp + "/bad.yaml") << "rooms:\n  - id: r\n    mni: [0, 0, 0]\n";
-  const Result r = occ("synth '" + kTmp + "/bad.yaml' '" + kTmp + "/x'");
+  std::ofstream(testDir() + "/bad.yaml") << "rooms:\n  - id: r\n    mni: [0, 0, 0]\n";
+  const Result r = occ("synth '" + testDir() + "/bad.yaml' '" + testDir() + "/x'");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find(kTmp + "/bad.yaml:3:5: unknown key 'mni' in room 'r': did you mean 'min'?"),
+  EXPECT_NE(r.err.find(testDir() + "/bad.yaml:3:5: unknown key 'mni' in room 'r': did you mean 'min'?"),
             std::string::npos)
       << r.err;
-  EXPECT_NE(r.err.find("occ synth: " + kTmp + "/bad.yaml: 3 problems in the scene file"),
+  EXPECT_NE(r.err.find("occ synth: " + testDir() + "/bad.yaml: 3 problems in the scene file"),
             std::string::npos)
       << r.err;
-  EXPECT_FALSE(fs::exists(kTmp + "/x"));
+  EXPECT_FALSE(fs::exists(testDir() + "/x"));
 }
 
 TEST_F(SynthCli, UnknownViewpointExitsOneAndUsageErrorsExitTwo) {
-  Result r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --viewpoint c --width 32");
+  Result r = occ("synth '" + testDir() + "/scene.yaml' '" + testDir() + "/m' --viewpoint c --width 32");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("no viewpoint 'c' (known: a, b)"), std::string::npos) << r.err;
-  r = occ("synth '" + kTmp + "/scene.yaml' '" + kTmp + "/m' --ss 3");
+  r = occ("synth '" + testDir() + "/scene.yaml' '" + testDir() + "/m' --ss 3");
   EXPECT_EQ(r.status, 2) << r.err;
-  r = occ("synth '" + kTmp + "/scene.yaml'");
+  r = occ("synth '" + testDir() + "/scene.yaml'");
   EXPECT_EQ(r.status, 2) << r.err;
 }
 
