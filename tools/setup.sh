@@ -71,7 +71,9 @@ configure_and_build() {  # DIR [cmake args...]
     grep -E "error|Error" "$dir/build.log" | head -40 >&2
     log "build failed: see $dir/build.log"; exit 1
   fi
-  grep -c "warning:" "$dir/build.log" | xargs -I{} sh -c '[ {} -eq 0 ] || echo "[setup] {} compiler warnings (see '"$dir"'/build.log)" >&2'
+  local warnings
+  warnings=$(grep -c "warning:" "$dir/build.log" || true)
+  if [ "$warnings" -gt 0 ]; then log "$warnings compiler warnings (see $dir/build.log)"; fi
 }
 
 configure_and_build build -DCMAKE_BUILD_TYPE=Release
