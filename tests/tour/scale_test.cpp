@@ -1,7 +1,7 @@
 // Scale: a 200-node tour walked end to end stays within the node cache's budget, and a frame's
 // work does not grow with the number of nodes. TourScale runs always, with tiny in-memory maps;
 // TourBench walks a generated tour of real map files (tools/gen_tour.py) and prints the figures:
-//   OCC_TOUR_BENCH=/tmp/t200/tour.yaml [OCC_TOUR_BENCH_BUDGET_MIB=64] \
+//   OCC_TOUR_BENCH=/tmp/t200/tour.yaml [OCC_TOUR_BENCH_BUDGET_MIB=64]
 //     build/tests/occ_test_tour --gtest_filter='TourBench.*'
 #include "engine/tour/session.hpp"
 
