@@ -92,6 +92,7 @@ case "$ACTION" in
   sanitize)
     configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCC_SANITIZE=ON
     cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+      LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp" \
       ctest --output-on-failure -j "$JOBS" --timeout 900
     ;;
   *) log "unknown action '$ACTION' (build | demo | test | sanitize)"; exit 2 ;;
