@@ -31,6 +31,9 @@ struct Register {
 // Throws Failure naming the file when it does not exist or cannot be read.
 void requireReadableFile(const std::string& path);
 
+// Parses "WxH" (or "WXH") into w and h, each in [1, maxSide]; false when malformed.
+bool parseSize(const std::string& s, int& w, int& h, int maxSide);
+
 // True when stderr is a terminal (progress bars are drawn only then).
 bool stderrIsTerminal();
 

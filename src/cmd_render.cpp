@@ -40,20 +40,8 @@ std::string lowerExt(const std::string& p) {
   return e;
 }
 
-bool parseSize(const std::string& s, int& w, int& h) {
-  const auto x = s.find_first_of("xX");
-  if (x == std::string::npos) return false;
-  try {
-    std::size_t n1 = 0, n2 = 0;
-    const long a = std::stol(s.substr(0, x), &n1), b = std::stol(s.substr(x + 1), &n2);
-    if (n1 != x || n2 != s.size() - x - 1 || a < 1 || b < 1 || a > 65536 || b > 65536)
-      return false;
-    w = int(a), h = int(b);
-    return true;
-  } catch (...) {
-    return false;
-  }
-}
+// --size WxH: occ::cli::parseSize (src/cli.hpp).
+bool parseSize(const std::string& s, int& w, int& h) { return occ::cli::parseSize(s, w, h, 65536); }
 
 occ::cli::Register reg{
     {"render", "Render one view of a map (any layout) to a PNG (tone-mapped) or EXR (linear)",

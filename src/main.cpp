@@ -23,6 +23,21 @@ void requireReadableFile(const std::string& path) {
   if (!in) throw Failure(path + ": cannot be read (permission denied?)");
 }
 
+bool parseSize(const std::string& s, int& w, int& h, int maxSide) {
+  const auto x = s.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  try {
+    std::size_t n1 = 0, n2 = 0;
+    const long a = std::stol(s.substr(0, x), &n1), b = std::stol(s.substr(x + 1), &n2);
+    if (n1 != x || n2 != s.size() - x - 1 || a < 1 || b < 1 || a > maxSide || b > maxSide)
+      return false;
+    w = int(a), h = int(b);
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
 bool stderrIsTerminal() { return isatty(fileno(stderr)) != 0; }
 
 }  // namespace occ::cli

@@ -20,20 +20,8 @@ struct Args {
   bool noHud = false, noLive = false, bench = false;
 };
 
-bool parseSize(const std::string& s, int& w, int& h) {
-  const auto x = s.find_first_of("xX");
-  if (x == std::string::npos) return false;
-  try {
-    std::size_t n1 = 0, n2 = 0;
-    const long a = std::stol(s.substr(0, x), &n1), b = std::stol(s.substr(x + 1), &n2);
-    if (n1 != x || n2 != s.size() - x - 1 || a < 1 || b < 1 || a > 16384 || b > 16384)
-      return false;
-    w = int(a), h = int(b);
-    return true;
-  } catch (...) {
-    return false;
-  }
-}
+// --size WxH: occ::cli::parseSize (src/cli.hpp); windows up to 16384 a side.
+bool parseSize(const std::string& s, int& w, int& h) { return occ::cli::parseSize(s, w, h, 16384); }
 
 bool sameFile(const std::string& a, const std::string& b) {
   std::error_code e1, e2;
