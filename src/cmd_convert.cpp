@@ -118,9 +118,10 @@ int run(const Options& o) {
 
   const auto t0 = std::chrono::steady_clock::now();
   occ::EnvMap out;
+  occ::ConvertTiming timing;
   {
     occ::cli::ProgressBar bar("convert");
-    out = occ::convert(src, dst, bar.fn());
+    out = occ::convert(src, dst, bar.fn(), &timing);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -149,8 +150,11 @@ int run(const Options& o) {
   std::printf("wrote %s: %s, %d x %d texels, delta %.6g rad, guard %d\n", o.out.c_str(),
               std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(), dst.guard());
   if (o.timing)
-    std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s\n", double(dst.texelCount()) * 1e-6,
-                seconds, double(dst.texelCount()) * 1e-6 / seconds);
+    std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s (prepare %.3f s, allocate %.3f s, "
+                "resample %.3f s: %.1f Mtexels/s)\n",
+                double(dst.texelCount()) * 1e-6, seconds, double(dst.texelCount()) * 1e-6 / seconds,
+                timing.prepare, timing.allocate, timing.resample,
+                double(dst.texelCount()) * 1e-6 / std::max(timing.resample, 1e-9));
   if (o.check) {
     const auto a = occ::mapStats(src), b = occ::mapStats(out);
     std::printf("mean radiance (solid-angle weighted, luminance): in %.6g, out %.6g (%+.3f %%)\n",

@@ -1,11 +1,13 @@
 #include "engine/maps/convert.hpp"
 
 #include <OpenImageIO/imageio.h>
+#include <immintrin.h>  // SSE (the x86-64 baseline): a texel tap in one register
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <chrono>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -127,61 +129,186 @@ void sampleSlow(const EnvMap& m, const Vec2d& p, float* out) {
 // with its columns box-filtered 2^l : 1 (a "rip map" in x only). Latlong rows near the poles hold
 // many texels for a small solid angle, so a texel of the destination covers many of them along x
 // and few along y; on the level where its footprint is about as wide as high a few taps suffice.
-// Pixel coordinates of level 0 become x' = (x - G) / 2^l + G on level l (rows are unchanged).
+// Only the polar caps need a coarser level, so level l holds only the `cap` rows nearest each
+// pole (rows [0, cap) and [h - cap, h)); level 0 holds every row (cap = h). Pixel coordinates of
+// level 0 become x' = x / 2^l on level l (rows are unchanged).
+//
+// A latlong source has no guard band (wrap = true): taps wrap its columns and continue over the
+// poles (row -1 is row 0 half a turn round), so conversion never copies the source. Any other
+// source has a guard band of at least 2 texels that toPixel stays inside: there taps clamp, which
+// never changes a tap of a valid direction and only makes a wrong coordinate harmless.
 struct SourceLevel {
-  const float* rgb;
-  int w, h;
-  std::size_t stride;  // floats per row
-  double xScale, xOffset;
+  const float* top;     // row 0
+  const float* bottom;  // row h - cap (== top + (h - cap) * stride for a full level)
+  int w = 0, h = 0, cap = 0;
+  std::size_t stride = 0;  // floats per row
+  double xScale = 1.0;
+  bool wrap = false;
+
+  bool full() const { return cap >= h; }
+  const float* row(int r) const {
+    return r < cap ? top + std::size_t(r) * stride : bottom + std::size_t(r - (h - cap)) * stride;
+  }
+  // Whether rows [r0, r1] are all stored (inside one cap or a full level).
+  bool holdsRows(double r0, double r1) const {
+    return full() || r1 < double(cap) || r0 >= double(h - cap);
+  }
+  // A texel at any integer position: wrapped over the seam and the poles, or clamped.
+  const float* texel(int i, int j) const {
+    if (wrap) {
+      if (j < 0) j = -1 - j, i += w / 2;
+      if (j >= h) j = 2 * h - 1 - j, i += w / 2;
+      j = std::clamp(j, 0, h - 1);
+      i = ((i % w) + w) % w;
+    } else {
+      i = std::clamp(i, 0, w - 1);
+      j = std::clamp(j, 0, h - 1);
+    }
+    return row(j) + std::size_t(i) * 3;
+  }
 };
 
-// Adds a bilinear tap at continuous pixel coordinates. The source has a guard band of at least 2
-// texels and toPixel keeps every direction inside it, so the clamp never changes a tap; it only
-// makes a wrong coordinate harmless.
-inline void tap(const SourceLevel& s, float x, float y, float acc[3]) {
-  x -= 0.5f;
-  y -= 0.5f;
-  const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float fx = x - fx0, fy = y - fy0;
-  const int ix = std::clamp(int(fx0), 0, s.w - 2), iy = std::clamp(int(fy0), 0, s.h - 2);
-  const float* p = s.rgb + std::size_t(iy) * s.stride + std::size_t(ix) * 3;
-  const float* q = p + s.stride;
-  const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-  acc[0] += w00 * p[0] + w10 * p[3] + w01 * q[0] + w11 * q[3];
-  acc[1] += w00 * p[1] + w10 * p[4] + w01 * q[1] + w11 * q[4];
-  acc[2] += w00 * p[2] + w10 * p[5] + w01 * q[2] + w11 * q[5];
+// Coordinates are clamped first: NaN lands on the lower bound, and the integer conversion below
+// is always defined. Rows to [-2, h + 2]; columns of a wrapping source to one turn either side
+// (Resampler::unwrap moves positions by whole turns), otherwise to [-2, w + 2].
+inline float clampCoord(float x, float lo, float hi) {
+  x = lo < x ? x : lo;
+  return x < hi ? x : hi;
+}
+inline void clampCoords(const SourceLevel& s, float& x, float& y) {
+  const float w = float(s.w);
+  x = s.wrap ? clampCoord(x, -w - 2.0f, 2.0f * w + 2.0f) : clampCoord(x, -2.0f, w + 2.0f);
+  y = clampCoord(y, -2.0f, float(s.h) + 2.0f);
 }
 
-// The x-only box-filtered levels of a latlong map with guard G >= 1: each halves the interior
-// columns of the one below (while that count is even and at least 32); guard columns wrap.
-std::vector<std::vector<float>> latlongRipLevels(const EnvMap& src) {
-  std::vector<std::vector<float>> levels;
-  const int G = src.layout.guard(), h = src.height();
-  int W = src.width() - 2 * G;
-  const float* below = src.rgb.data();
-  while (W % 2 == 0 && W / 2 >= 32) {
-    const int Wb = W, Wl = W / 2, wb = Wb + 2 * G, wl = Wl + 2 * G;
-    std::vector<float> level;
-    resizeZeroed(level, std::size_t(wl) * h * 3);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
-      for (int j = r.begin(); j != r.end(); ++j) {
-        const float* b = below + std::size_t(j) * wb * 3;
-        float* o = level.data() + std::size_t(j) * wl * 3;
-        for (int c = 0; c < Wl; ++c)
-          for (int k = 0; k < 3; ++k)
-            o[(G + c) * 3 + k] = 0.5f * (b[(G + 2 * c) * 3 + k] + b[(G + 2 * c + 1) * 3 + k]);
-        for (int g = 0; g < G; ++g)
-          for (int k = 0; k < 3; ++k) {
-            o[g * 3 + k] = o[(g + Wl) * 3 + k];                 // left guard: wrap from the right
-            o[(G + Wl + g) * 3 + k] = o[(G + g) * 3 + k];       // right guard: wrap from the left
-          }
+// Texels are 3 floats; the fast paths load 4 (one SSE register, the 4th lane is the next texel's
+// red and is ignored), so they only run where one more float follows within the row.
+inline __m128 load3(const float* t) { return _mm_loadu_ps(t); }
+inline __m128 load3Safe(const float* t) { return _mm_setr_ps(t[0], t[1], t[2], 0.0f); }
+inline void store3(float* o, __m128 v) {
+  alignas(16) float f[4];
+  _mm_store_ps(f, v);
+  o[0] = f[0], o[1] = f[1], o[2] = f[2];
+}
+inline __m128 madd(__m128 a, float w, __m128 acc) {
+  return _mm_add_ps(acc, _mm_mul_ps(a, _mm_set1_ps(w)));
+}
+
+// A bilinear tap at continuous pixel coordinates (texel centres at +0.5).
+inline __m128 tap(const SourceLevel& s, float x, float y) {
+  x -= 0.5f;
+  y -= 0.5f;
+  clampCoords(s, x, y);
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int ix = int(fx0), iy = int(fy0);
+  __m128 p, p1, q, q1;
+  if (ix >= 0 && iy >= 0 && ix + 2 < s.w && iy + 1 < s.h) {
+    const float* a = s.row(iy) + std::size_t(ix) * 3;
+    const float* b = s.row(iy + 1) + std::size_t(ix) * 3;
+    p = load3(a), p1 = load3(a + 3), q = load3(b), q1 = load3(b + 3);
+  } else {  // across the seam, a pole or the border
+    p = load3Safe(s.texel(ix, iy)), p1 = load3Safe(s.texel(ix + 1, iy));
+    q = load3Safe(s.texel(ix, iy + 1)), q1 = load3Safe(s.texel(ix + 1, iy + 1));
+  }
+  const __m128 top = madd(_mm_sub_ps(p1, p), fx, p), bot = madd(_mm_sub_ps(q1, q), fx, q);
+  return madd(_mm_sub_ps(bot, top), fy, top);
+}
+
+// The sum of four bilinear taps at (x[k], y[k]): tap() with the coordinate arithmetic of the four
+// done at once.
+inline __m128 tap4(const SourceLevel& s, __m128 x, __m128 y) {
+  const float w = float(s.w);
+  const __m128 lo = _mm_set1_ps(s.wrap ? -w - 2.0f : -2.0f), hi = _mm_set1_ps(s.wrap ? 2.0f * w + 2.0f : w + 2.0f);
+  x = _mm_sub_ps(x, _mm_set1_ps(0.5f));
+  y = _mm_sub_ps(y, _mm_set1_ps(0.5f));
+  // max first: a NaN lane becomes the lower bound (maxps returns its second operand).
+  x = _mm_min_ps(_mm_max_ps(x, lo), hi);
+  y = _mm_min_ps(_mm_max_ps(y, _mm_set1_ps(-2.0f)), _mm_set1_ps(float(s.h) + 2.0f));
+  // floor with SSE2: truncate, then step down where that rounded up (negative fractions).
+  __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
+  ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
+  iy = _mm_add_epi32(iy, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(iy), y)));
+  const __m128 fx = _mm_sub_ps(x, _mm_cvtepi32_ps(ix)), fy = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
+  const __m128 one = _mm_set1_ps(1.0f), gx = _mm_sub_ps(one, fx), gy = _mm_sub_ps(one, fy);
+  alignas(16) float w00[4], w10[4], w01[4], w11[4];
+  alignas(16) std::int32_t cx[4], cy[4];
+  _mm_store_ps(w00, _mm_mul_ps(gx, gy));
+  _mm_store_ps(w10, _mm_mul_ps(fx, gy));
+  _mm_store_ps(w01, _mm_mul_ps(gx, fy));
+  _mm_store_ps(w11, _mm_mul_ps(fx, fy));
+  _mm_store_si128(reinterpret_cast<__m128i*>(cx), ix);
+  _mm_store_si128(reinterpret_cast<__m128i*>(cy), iy);
+  __m128 acc = _mm_setzero_ps();
+  for (int k = 0; k < 4; ++k) {
+    const int i = cx[k], j = cy[k];
+    __m128 p, p1, q, q1;
+    if (i >= 0 && j >= 0 && i + 2 < s.w && j + 1 < s.h) {
+      const float* a = s.row(j) + std::size_t(i) * 3;
+      const float* b = s.row(j + 1) + std::size_t(i) * 3;
+      p = load3(a), p1 = load3(a + 3), q = load3(b), q1 = load3(b + 3);
+    } else {
+      p = load3Safe(s.texel(i, j)), p1 = load3Safe(s.texel(i + 1, j));
+      q = load3Safe(s.texel(i, j + 1)), q1 = load3Safe(s.texel(i + 1, j + 1));
+    }
+    acc = madd(p, w00[k], acc);
+    acc = madd(p1, w10[k], acc);
+    acc = madd(q, w01[k], acc);
+    acc = madd(q1, w11[k], acc);
+  }
+  return acc;
+}
+
+// The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
+// the one below (while that count is even and at least 32) and keeps the rows of the polar caps
+// where a destination texel can be more than about 1.5 * 2^l times wider than high in source
+// texels (cos(latitude) <= 1.5 / 2^l, plus two rows): the only rows levelFor can pick it for.
+struct RipLevels {
+  std::vector<TexelBuffer> data;
+  std::vector<SourceLevel> levels;  // level 0 (the source) first
+};
+
+RipLevels latlongRipLevels(const EnvMap& src) {
+  RipLevels rip;
+  const int h = src.height();
+  SourceLevel base;
+  base.top = base.bottom = src.rgb.data();
+  base.w = src.width(), base.h = h, base.cap = h;
+  base.stride = std::size_t(base.w) * 3;
+  base.wrap = true;
+  rip.levels.push_back(base);
+  rip.data.reserve(32);
+  for (int l = 1; rip.levels.back().w % 2 == 0 && rip.levels.back().w / 2 >= 32; ++l) {
+    const SourceLevel below = rip.levels.back();
+    const double c = std::min(1.0, 1.5 / double(1 << std::min(l, 30)));
+    // Rows whose centre latitude has cos <= c: |latitude| >= acos(c), from each pole.
+    int cap = int(std::ceil(double(h) * (0.5 - std::acos(c) / kPi))) + 2;
+    if (2 * cap >= h) cap = h;
+    cap = std::min(cap, below.cap);
+    if (cap <= 0) break;
+    SourceLevel lv = below;
+    lv.w = below.w / 2;
+    lv.cap = cap;
+    lv.stride = std::size_t(lv.w) * 3;
+    lv.xScale = below.xScale * 0.5;
+    const int rows = lv.full() ? h : 2 * cap;
+    TexelBuffer level;
+    resizeZeroed(level, std::size_t(rows) * lv.stride, Fill::None);  // every texel written below
+    lv.top = level.data();
+    lv.bottom = lv.full() ? level.data() : level.data() + std::size_t(cap) * lv.stride;
+    tbb::parallel_for(tbb::blocked_range<int>(0, rows, 16), [&](const tbb::blocked_range<int>& r) {
+      for (int k = r.begin(); k != r.end(); ++k) {
+        const int j = lv.full() || k < cap ? k : h - cap + (k - cap);  // the row this is
+        const float* b = below.row(j);
+        float* o = const_cast<float*>(lv.row(j));
+        for (int i = 0; i < lv.w; ++i)
+          for (int ch = 0; ch < 3; ++ch) o[i * 3 + ch] = 0.5f * (b[6 * i + ch] + b[6 * i + 3 + ch]);
       }
     });
-    levels.push_back(std::move(level));
-    below = levels.back().data();
-    W = Wl;
+    rip.data.push_back(std::move(level));
+    rip.levels.push_back(lv);
   }
-  return levels;
+  return rip;
 }
 
 constexpr int kTile = 16;            // texels a side of the tiles the exact mapping is checked on
@@ -193,29 +320,42 @@ constexpr int kMaxSamplesExact = 8;
 // hot loop has no virtual call and no branch on the layouts).
 //
 // Each destination texel averages a ki x kj grid of bilinear source taps spread over its
-// footprint, with samples at most one source texel apart (and at least 2 x 2): a box filter
-// over the footprint of the bilinearly reconstructed source, which is antialiased and keeps the
-// solid-angle-weighted mean (the partition of unity of the bilinear weights).
+// footprint, with samples at most one source texel apart (and at least 2 x 2): a box filter over
+// the footprint of the bilinearly reconstructed source, which is antialiased and keeps the
+// solid-angle-weighted mean (the partition of unity of the bilinear weights). A single sharper
+// tap (clamped Catmull-Rom) where the texel is no larger than the source's was tried and dropped:
+// it is not an integral over the footprint and lost 0.6-1.4 % of the energy of a small sun
+// (tests/maps/convert_test.cpp, Energy...).
 //
 // Where the samples land in the source is the costly part (a direction per sample, then atan2
 // and square roots). Within a tile the map destination pixel -> source pixel is smooth, except
 // across seams (a part's edge, latlong's wrap, a cube edge): so it is evaluated exactly at the
-// tile's corners and checked at five more points; where bilinear interpolation of the corners is
-// within kTolerance source texels the samples use it, elsewhere the tile is split, down to single
+// tile's corners and at five more points (the corners of its four quarters); where bilinear
+// interpolation of the corners is within kTolerance source texels the samples use it, elsewhere
+// the tile is split into its quarters (which reuse the points already mapped), down to single
 // texels whose samples are all mapped exactly.
 template <class SM, class DM>
 class Resampler {
  public:
   Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, float* out, int dstW,
             int dstH)
-      : sm_(sm), dm_(dm), levels_(levels), out_(out), w_(dstW), h_(dstH) {}
+      : sm_(sm), dm_(dm), levels_(levels), out_(out), w_(dstW), h_(dstH),
+        period_(levels.front().wrap ? double(levels.front().w) : 0.0) {}
 
   void run(ProgressCounter& progress) {
     const int tilesY = (h_ + kTile - 1) / kTile;
     tbb::parallel_for(tbb::blocked_range<int>(0, tilesY, 1), [&](const tbb::blocked_range<int>& r) {
       for (int ty = r.begin(); ty != r.end(); ++ty) {
         const int j0 = ty * kTile, nj = std::min(kTile, h_ - j0);
-        for (int i0 = 0; i0 < w_; i0 += kTile) tile(i0, j0, std::min(kTile, w_ - i0), nj);
+        Vec2d left0 = exact(0, j0), left1 = exact(0, j0 + nj);
+        for (int i0 = 0; i0 < w_; i0 += kTile) {
+          const int ni = std::min(kTile, w_ - i0);
+          const Vec2d right0 = exact(i0 + ni, j0), right1 = exact(i0 + ni, j0 + nj);
+          tile(i0, j0, ni, nj, left0, unwrap(right0, left0), unwrap(left1, left0),
+               unwrap(right1, left0));
+          left0 = right0;
+          left1 = right1;
+        }
         progress.add(std::int64_t(nj) * w_);
       }
     });
@@ -223,28 +363,53 @@ class Resampler {
 
  private:
   Vec2d exact(double x, double y) const { return sm_.toPixel(dm_.direction(x, y)); }
+  // The same, moved by whole turns of a wrapping (latlong) source to within half a turn of
+  // `near`: the mapping is smooth across latlong's seam up to that jump of W texels, so tiles
+  // across the seam interpolate like any other (their taps wrap, SourceLevel::texel).
+  Vec2d exact(double x, double y, const Vec2d& near) const { return unwrap(exact(x, y), near); }
+  Vec2d unwrap(Vec2d p, const Vec2d& near) const {
+    if (period_ > 0) p.x += period_ * std::round((near.x - p.x) / period_);
+    return p;
+  }
 
-  void tile(int i0, int j0, int ni, int nj) {
-    const Vec2d p00 = exact(i0, j0), p10 = exact(i0 + ni, j0);
-    const Vec2d p01 = exact(i0, j0 + nj), p11 = exact(i0 + ni, j0 + nj);
-    static constexpr double checks[5][2] = {{0.5, 0.5}, {0.5, 0.0}, {0.0, 0.5}, {1.0, 0.5}, {0.5, 1.0}};
-    bool smooth = true;
-    for (const auto& c : checks) {
-      const double u = c[0], v = c[1];
-      const Vec2d interp = p00 * ((1 - u) * (1 - v)) + p10 * (u * (1 - v)) + p01 * ((1 - u) * v) + p11 * (u * v);
-      const Vec2d e = exact(i0 + u * ni, j0 + v * nj) - interp;
-      if (!(std::abs(e.x) <= kTolerance && std::abs(e.y) <= kTolerance)) {
-        smooth = false;
-        break;
-      }
-    }
+  static bool close(const Vec2d& a, const Vec2d& b) {
+    return std::abs(a.x - b.x) <= kTolerance && std::abs(a.y - b.y) <= kTolerance;
+  }
+
+  // The tile [i0, i0 + ni) x [j0, j0 + nj) with the mapping at its corners.
+  void tile(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
+    const int ha = (ni + 1) / 2, hb = (nj + 1) / 2;
+    // The split points, where the tile is split (and reused as its quarters' corners); along a
+    // side of one texel, which is not split, its middle.
+    const double u = ni > 1 ? double(ha) / ni : 0.5, v = nj > 1 ? double(hb) / nj : 0.5;
+    const double xm = i0 + u * ni, ym = j0 + v * nj;
+    auto interp = [&](double s, double t) {
+      return p00 * ((1 - s) * (1 - t)) + p10 * (s * (1 - t)) + p01 * ((1 - s) * t) + p11 * (s * t);
+    };
+    // The corners of the quarters, mapped exactly, tested against the interpolation in order.
+    const Vec2d pc = exact(xm, ym, p00);
+    bool smooth = close(pc, interp(u, v));
+    const Vec2d pt = exact(xm, j0, p00), pb = exact(xm, j0 + nj, p00);
+    const Vec2d pl = exact(i0, ym, p00), pr = exact(i0 + ni, ym, p00);
+    smooth = smooth && close(pt, interp(u, 0)) && close(pb, interp(u, 1)) &&
+             close(pl, interp(0, v)) && close(pr, interp(1, v));
     if (smooth) return interpolated(i0, j0, ni, nj, p00, p10, p01, p11);
     if (ni == 1 && nj == 1) return exactTexel(i0, j0);
-    const int ha = (ni + 1) / 2, hb = (nj + 1) / 2;
-    tile(i0, j0, ha, hb);
-    if (ni > ha) tile(i0 + ha, j0, ni - ha, hb);
-    if (nj > hb) tile(i0, j0 + hb, ha, nj - hb);
-    if (ni > ha && nj > hb) tile(i0 + ha, j0 + hb, ni - ha, nj - hb);
+    // pl, pr are corners of the halves when only j is split, pt, pb when only i is.
+    if (ni == 1) {  // split along j only
+      tile(i0, j0, 1, hb, p00, p10, pl, pr);
+      tile(i0, j0 + hb, 1, nj - hb, pl, pr, p01, p11);
+      return;
+    }
+    if (nj == 1) {
+      tile(i0, j0, ha, 1, p00, pt, p01, pb);
+      tile(i0 + ha, j0, ni - ha, 1, pt, p10, pb, p11);
+      return;
+    }
+    tile(i0, j0, ha, hb, p00, pt, pl, pc);
+    tile(i0 + ha, j0, ni - ha, hb, pt, p10, pc, pr);
+    tile(i0, j0 + hb, ha, nj - hb, pl, pc, p01, pb);
+    tile(i0 + ha, j0 + hb, ni - ha, nj - hb, pc, pr, pb, p11);
   }
 
   static int samplesFor(double sourceTexels) {
@@ -253,12 +418,15 @@ class Resampler {
     return std::clamp(int(std::ceil(sourceTexels - 1e-3)), 2, kMaxSamples);
   }
 
-  // The level for a footprint spanning xExtent x yExtent level-0 texels: the coarsest whose x
-  // extent is still at least the y extent (and at least a texel).
-  int levelFor(double xExtent, double yExtent) const {
+  // The level for a footprint spanning xExtent x yExtent level-0 texels over source rows
+  // [r0, r1]: the coarsest whose x extent is still at least the y extent (and at least a texel)
+  // and that holds those rows.
+  int levelFor(double xExtent, double yExtent, double r0, double r1) const {
     int l = 0;
     const double floorExtent = std::max(yExtent, 1.0);
-    while (l + 1 < int(levels_.size()) && xExtent / double(2 << l) >= floorExtent) ++l;
+    while (l + 1 < int(levels_.size()) && xExtent * levels_[std::size_t(l) + 1].xScale >= floorExtent &&
+           levels_[std::size_t(l) + 1].holdsRows(r0 - 2, r1 + 2))
+      ++l;
     return l;
   }
 
@@ -269,22 +437,42 @@ class Resampler {
                          std::max(std::abs(C.x), std::abs(C.x + D.x)) / nj);
     const double yExt = (std::max(std::abs(B.y), std::abs(B.y + D.y)) / ni +
                          std::max(std::abs(C.y), std::abs(C.y + D.y)) / nj);
-    const SourceLevel& lv = levels_[std::size_t(levelFor(xExt, yExt))];
-    A.x = A.x * lv.xScale + lv.xOffset;  // the mapping is affine in x: move it onto the level
+    const double r0 = std::min({p00.y, p10.y, p01.y, p11.y}), r1 = std::max({p00.y, p10.y, p01.y, p11.y});
+    const SourceLevel& lv = levels_[std::size_t(levelFor(xExt, yExt, r0, r1))];
+    A.x *= lv.xScale;  // the mapping is linear in x: move it onto the level
     B.x *= lv.xScale;
     C.x *= lv.xScale;
     D.x *= lv.xScale;
-    const int ki = samplesFor(std::max(glm::length(B), glm::length(B + D)) / ni);
-    const int kj = samplesFor(std::max(glm::length(C), glm::length(C + D)) / nj);
+    const double extU = std::max(glm::length(B), glm::length(B + D)) / ni;
+    const double extV = std::max(glm::length(C), glm::length(C + D)) / nj;
     const float ax = float(A.x), ay = float(A.y);
     const float bx = float(B.x), by = float(B.y), cx = float(C.x), cy = float(C.y);
     const float dx = float(D.x), dy = float(D.y);
+    const int ki = samplesFor(extU), kj = samplesFor(extV);
     const float du = 1.0f / float(ki * ni), dv = 1.0f / float(kj * nj);
     const float norm = 1.0f / float(ki * kj);
+    if (ki == 2 && kj == 2) {  // the common case (texels about the source's size): 4 taps at once
+      const __m128 da = _mm_setr_ps(0.5f, 1.5f, 0.5f, 1.5f), db = _mm_setr_ps(0.5f, 0.5f, 1.5f, 1.5f);
+      for (int j = j0; j < j0 + nj; ++j) {
+        float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
+        const __m128 v = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(2 * (j - j0))), db), _mm_set1_ps(dv));
+        const __m128 baseX = _mm_add_ps(_mm_set1_ps(ax), _mm_mul_ps(_mm_set1_ps(cx), v));
+        const __m128 baseY = _mm_add_ps(_mm_set1_ps(ay), _mm_mul_ps(_mm_set1_ps(cy), v));
+        const __m128 slopeX = _mm_add_ps(_mm_set1_ps(bx), _mm_mul_ps(_mm_set1_ps(dx), v));
+        const __m128 slopeY = _mm_add_ps(_mm_set1_ps(by), _mm_mul_ps(_mm_set1_ps(dy), v));
+        for (int i = 0; i < ni; ++i, o += 3) {
+          const __m128 u = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(2 * i)), da), _mm_set1_ps(du));
+          const __m128 x = _mm_add_ps(baseX, _mm_mul_ps(slopeX, u));
+          const __m128 y = _mm_add_ps(baseY, _mm_mul_ps(slopeY, u));
+          store3(o, _mm_mul_ps(tap4(lv, x, y), _mm_set1_ps(norm)));
+        }
+      }
+      return;
+    }
     for (int j = j0; j < j0 + nj; ++j) {
       float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
       for (int i = 0; i < ni; ++i, o += 3) {
-        float acc[3] = {0, 0, 0};
+        __m128 acc = _mm_setzero_ps();
         for (int b = 0; b < kj; ++b) {
           const float v = (float((j - j0) * kj + b) + 0.5f) * dv;
           // Along u the interpolated mapping is linear: base + slope u.
@@ -292,12 +480,10 @@ class Resampler {
           const float slopeX = bx + dx * v, slopeY = by + dy * v;
           for (int a = 0; a < ki; ++a) {
             const float u = (float(i * ki + a) + 0.5f) * du;
-            tap(lv, baseX + slopeX * u, baseY + slopeY * u, acc);
+            acc = _mm_add_ps(acc, tap(lv, baseX + slopeX * u, baseY + slopeY * u));
           }
         }
-        o[0] = acc[0] * norm;
-        o[1] = acc[1] * norm;
-        o[2] = acc[2] * norm;
+        store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
       }
     }
   }
@@ -309,12 +495,15 @@ class Resampler {
   void exactTexel(int i, int j) {
     const double x = i + 0.5, y = j + 0.5;
     const Vec2d pc = exact(x, y);
-    const Vec2d di = exact(x + 0.25, y) - exact(x - 0.25, y), dj = exact(x, y + 0.25) - exact(x, y - 0.25);
+    const Vec2d di = exact(x + 0.25, y, pc) - exact(x - 0.25, y, pc);
+    const Vec2d dj = exact(x, y + 0.25, pc) - exact(x, y - 0.25, pc);
     const double jump = 0.25 * levels_[0].w;
+    float* o = out_ + (std::size_t(j) * w_ + i) * 3;
     int level = 0, k;
     if (std::max({std::abs(di.x), std::abs(di.y), std::abs(dj.x), std::abs(dj.y)}) < jump) {
       // di, dj span half a texel: double them for the texel's footprint.
-      level = levelFor(2 * (std::abs(di.x) + std::abs(dj.x)), 2 * (std::abs(di.y) + std::abs(dj.y)));
+      const double ry = std::abs(di.y) + std::abs(dj.y);
+      level = levelFor(2 * (std::abs(di.x) + std::abs(dj.x)), 2 * ry, pc.y - ry, pc.y + ry);
       const double s = levels_[std::size_t(level)].xScale;
       const double span = 2 * std::max(glm::length(Vec2d(di.x * s, di.y)), glm::length(Vec2d(dj.x * s, dj.y)));
       k = std::clamp(int(std::ceil(span - 1e-3)), 2, kMaxSamplesExact);
@@ -324,15 +513,13 @@ class Resampler {
       k = std::clamp(int(std::ceil(ratio - 1e-3)), 2, kMaxSamplesExact);
     }
     const SourceLevel& lv = levels_[std::size_t(level)];
-    float acc[3] = {0, 0, 0};
+    __m128 acc = _mm_setzero_ps();
     for (int b = 0; b < k; ++b)
       for (int a = 0; a < k; ++a) {
         const Vec2d p = exact(i + (a + 0.5) / k, j + (b + 0.5) / k);
-        tap(lv, float(p.x * lv.xScale + lv.xOffset), float(p.y), acc);
+        acc = _mm_add_ps(acc, tap(lv, float(p.x * lv.xScale), float(p.y)));
       }
-    float* o = out_ + (std::size_t(j) * w_ + i) * 3;
-    const float norm = 1.0f / float(k * k);
-    for (int c = 0; c < 3; ++c) o[c] = acc[c] * norm;
+    store3(o, _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(k * k))));
   }
 
   const SM& sm_;
@@ -340,6 +527,7 @@ class Resampler {
   const std::vector<SourceLevel>& levels_;
   float* out_;
   int w_, h_;
+  double period_;  // source texels per turn of a wrapping source, else 0
 };
 
 // sRGB transfer function, decoded.
@@ -365,9 +553,15 @@ void copyCoincidentGuardTexels(EnvMap& m) {
       }
     });
   }
+  // Only the band around each part (partsOf) can be guard texels: whole rows near a part's top
+  // and bottom, the first and last G columns of each part elsewhere.
+  const Parts parts = partsOf(l);
+  const int G = l.guard();
   tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
     for (int j = r.begin(); j != r.end(); ++j)
       for (int i = 0; i < w; ++i) {
+        const int ly = j % parts.ph, lx = i % parts.pw;
+        if (ly >= G && ly < parts.ph - G && lx == G) i += parts.pw - 2 * G;  // skip the interior
         if (!l.inGuard(i, j)) continue;
         const Vec2d p = l.toPixel(l.texelDirection(i, j));
         const double cx = std::floor(p.x) + 0.5, cy = std::floor(p.y) + 0.5;
@@ -387,7 +581,7 @@ EnvMap withGuard(const EnvMap& map, int guard) {
   checkImage(map, "withGuard");
   const Layout nl = map.layout.withGuard(guard);
   if (nl == map.layout) return map;
-  EnvMap out = allocateEnvMap(nl);
+  EnvMap out = allocateEnvMap(nl, Fill::None);  // every texel is written below
   out.meta = map.meta;
   const Parts po = partsOf(map.layout), pn = partsOf(nl);
   const int og = map.layout.guard();
@@ -423,7 +617,15 @@ EnvMap withGuard(const EnvMap& map, int guard) {
 
 double defaultDelta(const EnvMap& src) { return src.layout.delta(); }
 
-EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress) {
+EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress, ConvertTiming* timing) {
+  using Clock = std::chrono::steady_clock;
+  auto t = Clock::now();
+  auto lap = [&](double ConvertTiming::*field) {
+    const auto now = Clock::now();
+    if (timing) timing->*field = std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
+  if (timing) *timing = {};
   checkImage(src, "convert");
   if (src.layout.kind() == dst.kind() && src.layout.width() - 2 * src.layout.guard() * partsOf(src.layout).nx ==
                                              dst.width() - 2 * dst.guard() * partsOf(dst).nx &&
@@ -432,25 +634,34 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress)
     // The same texels: only the guard band differs (or nothing), copy instead of resampling.
     EnvMap out = withGuard(src, dst.guard());
     out.layout = dst;
+    lap(&ConvertTiming::resample);
     if (progress) progress(1.0);
     return out;
   }
-  // Bilinear taps need one valid texel beyond every position toPixel returns.
-  const EnvMap guarded = src.layout.guard() >= 2 ? EnvMap{} : withGuard(src, kRenderGuard);
-  const EnvMap& s = src.layout.guard() >= 2 ? src : guarded;
+  // A latlong source is read in place (its taps wrap); any other needs a guard band of 2 texels
+  // beyond every position toPixel returns.
+  EnvMap copy;
+  const bool latlong = src.layout.kind() == LayoutKind::LatLong;
+  if ((latlong && src.layout.guard() != 0) || (!latlong && src.layout.guard() < 2))
+    copy = withGuard(src, latlong ? 0 : kRenderGuard);
+  const EnvMap& s = copy.rgb.empty() ? src : copy;
+  RipLevels rip;
+  if (latlong) {
+    rip = latlongRipLevels(s);
+  } else {
+    SourceLevel lv;
+    lv.top = lv.bottom = s.rgb.data();
+    lv.w = s.width(), lv.h = lv.cap = s.height();
+    lv.stride = std::size_t(lv.w) * 3;
+    rip.levels.push_back(lv);
+  }
+  const std::vector<SourceLevel>& levels = rip.levels;
+  lap(&ConvertTiming::prepare);
+  // Zeroed (from all cores) although the resampler writes every texel: the fresh pages' faults
+  // are then timed apart, and a texel missed by a bug would be black, not garbage.
   EnvMap out = allocateEnvMap(dst);
   out.meta = src.meta;
-  std::vector<SourceLevel> levels{{s.rgb.data(), s.width(), s.height(), std::size_t(s.width()) * 3, 1.0, 0.0}};
-  std::vector<std::vector<float>> rip;
-  if (s.layout.kind() == LayoutKind::LatLong) {
-    rip = latlongRipLevels(s);
-    const double G = s.layout.guard();
-    for (std::size_t l = 0; l < rip.size(); ++l) {
-      const int w = int(rip[l].size() / (std::size_t(s.height()) * 3));
-      const double scale = 1.0 / double(2 << l);
-      levels.push_back({rip[l].data(), w, s.height(), std::size_t(w) * 3, scale, G - G * scale});
-    }
-  }
+  lap(&ConvertTiming::allocate);
   ProgressCounter counter(progress, dst.texelCount());
   s.layout.visit([&](const auto& sm) {
     dst.visit([&](const auto& dm) {
@@ -460,6 +671,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress)
     });
   });
   copyCoincidentGuardTexels(out);
+  lap(&ConvertTiming::resample);
   counter.finish();
   return out;
 }
@@ -490,13 +702,26 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt) {
     throw MapError(path + ": " + std::to_string(W) + " x " + std::to_string(H) + " image needs " +
                    std::to_string(bytes >> 20) + " MiB, more than the budget of " +
                    std::to_string(opt.maxBytes >> 20) + " MiB");
+  // Full panoramas are read straight into the map's image when the file has 3 or more channels
+  // (the first three; alpha dropped); greyscale and partial ones go through `pix`.
+  const int readCh = std::min(nch, 3);
+  if (!partial && W != 2 * H)
+    throw MapError(path + ": image is " + std::to_string(W) + " x " + std::to_string(H) +
+                   ", not a 2:1 equirectangular panorama (give --hfov/--vfov for a partial one)");
+  const bool direct = !partial && readCh == 3;
+  EnvMap img;
   std::vector<float> pix;
   try {
-    pix.resize(std::size_t(W * H * nch));
+    if (direct) {
+      img.layout = Layout::fromWidth(LayoutKind::LatLong, int(W), 0);
+      resizeZeroed(img.rgb, std::size_t(W * H * 3), Fill::None);  // read_image writes every value
+    } else {
+      pix.resize(std::size_t(W * H * readCh));
+    }
   } catch (const std::bad_alloc&) {
     throw MapError(path + ": out of memory for a " + std::to_string(W) + " x " + std::to_string(H) + " image");
   }
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pix.data()))
+  if (!in->read_image(0, 0, 0, readCh, OIIO::TypeDesc::FLOAT, direct ? img.rgb.data() : pix.data()))
     throw MapError(path + ": cannot read pixels (truncated or corrupt file): " + oneLine(in->geterror()));
   // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
   if (in->has_error()) throw MapError(path + ": truncated or corrupt file: " + oneLine(in->geterror()));
@@ -519,20 +744,24 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt) {
     return srgbToLinear(v);
   };
 
-  EnvMap img;
   img.meta.source = fs::path(path).filename().string();
   img.meta.pixelType = integer ? PixelType::Half : PixelType::Float;
   auto rgbAt = [&](std::int64_t x, std::int64_t y, float* o) {
-    const float* p = pix.data() + (y * W + x) * nch;
-    for (int c = 0; c < 3; ++c) o[c] = decode(p[nch >= 3 ? c : 0]);
+    const float* p = pix.data() + (y * W + x) * readCh;
+    for (int c = 0; c < 3; ++c) o[c] = decode(p[readCh == 3 ? c : 0]);
   };
 
   if (!partial) {
-    if (W != 2 * H)
-      throw MapError(path + ": image is " + std::to_string(W) + " x " + std::to_string(H) +
-                     ", not a 2:1 equirectangular panorama (give --hfov/--vfov for a partial one)");
+    if (direct) {
+      if (linearise)
+        tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
+          float* row = img.rgb.data() + y * W * 3;
+          for (std::int64_t k = 0; k < W * 3; ++k) row[k] = decode(row[k]);
+        });
+      return img;
+    }
     img.layout = Layout::fromWidth(LayoutKind::LatLong, int(W), 0);
-    resizeZeroed(img.rgb, std::size_t(W * H * 3));
+    resizeZeroed(img.rgb, std::size_t(W * H * 3), Fill::None);  // every texel written below
     tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
       for (std::int64_t x = 0; x < W; ++x) rgbAt(x, y, img.rgb.data() + (y * W + x) * 3);
     });

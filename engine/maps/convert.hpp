@@ -44,12 +44,23 @@ EnvMap withGuard(const EnvMap& map, int guard);
 // this delta models what the source holds, with no upsampling beyond its detail.
 double defaultDelta(const EnvMap& src);
 
+// Where convert's time went, in seconds: the source's coarser copies (prepare), the output image
+// (allocate: fresh pages, faulted in from all cores) and the resampling itself.
+struct ConvertTiming {
+  double prepare = 0, allocate = 0, resample = 0;
+  double total() const { return prepare + allocate + resample; }
+};
+
 // Resamples src into the layout dst: every texel of dst (guard band and the redundant region
-// included) integrates the source over the texel's footprint (a grid of samples spaced at most one
-// source texel apart, at least 2 x 2, each a bilinear tap of the source). Energy preserving: the
-// solid-angle-weighted mean radiance agrees within 0.5 % for band-limited content. Parallel
-// (oneTBB); progress is reported from the calling thread. meta is copied from src.
-EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress = {});
+// included) integrates the source over the texel's footprint: a grid of samples spaced at most
+// one source texel apart, at least 2 x 2, each a bilinear tap of the source (near the poles of a
+// latlong source, on a copy box-filtered along x). Energy
+// preserving: the solid-angle-weighted mean radiance agrees within 0.5 % for band-limited
+// content. Parallel (oneTBB); progress is reported from the calling thread. meta is copied from
+// src. A latlong source is read in place, any other source with a guard band below 2 is copied
+// with one first.
+EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress = {},
+               ConvertTiming* timing = nullptr);
 
 // ---- Policies -------------------------------------------------------------------------------
 

@@ -6,7 +6,10 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace occ {
@@ -21,9 +24,35 @@ struct MapMetadata {
   PixelType pixelType = PixelType::Half;  // on disk
 };
 
+// std::allocator, except that resize() without a value leaves new floats uninitialised (default-
+// instead of value-initialised). A map's image is filled by the threads that compute it; zeroing
+// it first, in one thread, is what costs: on a virtual machine every fresh page is a slow fault
+// (a fresh 500 MB image took 2 s to zero on the development machine, 0.03 s to overwrite).
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+// The texels of a map: resize(n) leaves them undefined, resize(n, 0.0f) or resizeZeroed zeroes.
+using TexelBuffer = std::vector<float, DefaultInitAllocator<float>>;
+
 struct EnvMap {
   Layout layout;
-  std::vector<float> rgb;  // layout.width() * layout.height() * 3
+  TexelBuffer rgb;  // layout.width() * layout.height() * 3
   MapMetadata meta;
 
   int width() const { return layout.width(); }
@@ -40,11 +69,16 @@ struct EnvMap {
   }
 };
 
-// Like EnvMap::allocate, but asks the kernel for transparent huge pages for a large image:
-// filling a fresh 500 MB image 4 KiB page by page costs seconds on some virtual machines
-// (engine/maps/env_map.cpp). Zero-filled like EnvMap::allocate.
-EnvMap allocateEnvMap(const Layout& layout);
-// The same for any float buffer: v holds n zeros afterwards.
+enum class Fill : std::uint8_t { Zero, None };
+
+// Like EnvMap::allocate, but asks the kernel for transparent huge pages for a large image and
+// touches its pages from all cores: filling a fresh 500 MB image 4 KiB page by page in one thread
+// costs seconds on some virtual machines (engine/maps/env_map.cpp). Zero-filled like
+// EnvMap::allocate, or (Fill::None) left for the caller to fill every texel, which then faults the
+// pages in from its own threads.
+EnvMap allocateEnvMap(const Layout& layout, Fill fill = Fill::Zero);
+// The same for any float buffer: v holds n zeros afterwards (or, Fill::None, n undefined floats).
+void resizeZeroed(TexelBuffer& v, std::size_t n, Fill fill = Fill::Zero);
 void resizeZeroed(std::vector<float>& v, std::size_t n);
 
 // Called with the fraction done, in [0, 1], from the calling thread; may be empty.

@@ -205,6 +205,21 @@ inline void store3(float* o, Px a) {
   _mm_storel_pi(reinterpret_cast<__m64*>(o), a);
   _mm_store_ss(o + 2, _mm_movehl_ps(a, a));
 }
+// Four RGB pixels a b c d (each the first three lanes of an RGBA vector) as three 16-byte
+// stores instead of eight partial ones.
+inline void store4x3(float* o, Px a, Px b, Px c, Px d) {
+  const Px a2b0 = _mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 2, 2));           // a2 a2 b0 b0
+  _mm_storeu_ps(o, _mm_shuffle_ps(a, a2b0, _MM_SHUFFLE(2, 0, 1, 0)));      // a0 a1 a2 b0
+  _mm_storeu_ps(o + 4, _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 0, 2, 1)));     // b1 b2 c0 c1
+  const Px c2d0 = _mm_shuffle_ps(c, d, _MM_SHUFFLE(0, 0, 2, 2));           // c2 c2 d0 d0
+  _mm_storeu_ps(o + 8, _mm_shuffle_ps(c2d0, d, _MM_SHUFFLE(2, 1, 2, 0)));  // c2 d0 d1 d2
+}
+// Pixel duplication: a a b b as three 16-byte stores.
+inline void storeDup2x3(float* o, Px a, Px b) {
+  _mm_storeu_ps(o, _mm_shuffle_ps(a, a, _MM_SHUFFLE(0, 2, 1, 0)));      // a0 a1 a2 a0
+  _mm_storeu_ps(o + 4, _mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 2, 1)));  // a1 a2 b0 b1
+  _mm_storeu_ps(o + 8, _mm_shuffle_ps(b, b, _MM_SHUFFLE(2, 1, 0, 2)));  // b2 b0 b1 b2
+}
 inline void storeAcc(float* o, Px a) { _mm_store_ps(o, a); }
 inline Px loadAcc(const float* o) { return _mm_load_ps(o); }
 
@@ -423,7 +438,21 @@ void renderBand(const Map& map, const Job& job, int y0, int y1) {
       }
       if (job.nss > 1)  // once per chunk: the average of the samples
         for (int k = 0; k < n; ++k) storeAcc(acc + 4 * k, mul(loadAcc(acc + 4 * k), splat(inv)));
-      for (int k = 0; k < n; ++k) {
+      // Whole groups with wide stores (2 keys = 4 pixels a row with duplication, 4 pixels
+      // without), the rest (and a block cut by the right edge) pixel by pixel.
+      int k = 0;
+      if constexpr (Dup) {
+        for (; k + 2 <= n && 2 * (k0 + k) + 4 <= W; k += 2) {
+          const Px a = loadAcc(acc + 4 * k), b = loadAcc(acc + 4 * k + 4);
+          for (int r = 0; r < rows; ++r)
+            storeDup2x3(out.rgb.data() + (std::size_t(y + r) * W + 2 * (k0 + k)) * 3, a, b);
+        }
+      } else {
+        for (; k + 4 <= n; k += 4)
+          store4x3(out.rgb.data() + (std::size_t(y) * W + k0 + k) * 3, loadAcc(acc + 4 * k),
+                   loadAcc(acc + 4 * k + 4), loadAcc(acc + 4 * k + 8), loadAcc(acc + 4 * k + 12));
+      }
+      for (; k < n; ++k) {
         const Px p = loadAcc(acc + 4 * k);
         if constexpr (Dup) {
           const int x = 2 * (k0 + k);

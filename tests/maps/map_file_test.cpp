@@ -95,7 +95,7 @@ TEST(MapFile, PlainTwoToOneExrIsALatlongMap) {
   EXPECT_EQ(m.layout.guard(), 0);
   EXPECT_EQ(m.width(), W);
   EXPECT_EQ(m.height(), H);
-  EXPECT_EQ(m.rgb, px);
+  EXPECT_EQ(std::vector<float>(m.rgb.begin(), m.rgb.end()), px);
 }
 
 TEST(MapFile, RefusesImagesBeyondTheMemoryBudgetBeforeReading) {
