@@ -90,9 +90,12 @@ case "$ACTION" in
     cd build && ctest --output-on-failure -j "$JOBS" --timeout 300
     ;;
   sanitize)
-    configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOCC_SANITIZE=ON
+    # -O1 -g1 (line tables only): the sanitizers' usual level, and the ray caster's many
+    # instantiations compile in a fraction of the time and memory of -O2 -g.
+    configure_and_build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DOCC_SANITIZE=ON
     cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-      LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp" \
+      LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp:print_suppressions=0" \
       ctest --output-on-failure -j "$JOBS" --timeout 900
     ;;
   *) log "unknown action '$ACTION' (build | demo | test | sanitize)"; exit 2 ;;

@@ -1,6 +1,7 @@
 #include "engine/play/script.hpp"
 
 #include "engine/tour/tour.hpp"
+#include "engine/tour/yaml_checker.hpp"
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
@@ -43,37 +44,6 @@ namespace {
 constexpr int kMaxSize = 16384;
 const std::vector<std::string> kQualities{"fast", "balanced", "accurate"};
 
-SourceMark markOf(const YAML::Node& n) {
-  const YAML::Mark m = n.Mark();
-  if (m.is_null()) return {};
-  return {m.line + 1, m.column + 1};
-}
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Scalar: {
-      std::string s = n.Scalar();
-      if (s.size() > 40) s = s.substr(0, 37) + "...";
-      return "'" + s + "'";
-    }
-    default: return "nothing";
-  }
-}
-
-std::string fmtNum(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
-
-struct Entry {
-  std::string key;
-  YAML::Node value;
-  SourceMark keyMark;
-};
-
 // Where a step uses a node or hotspot id, to check once the tour's graph is known.
 struct IdUse {
   std::string id;
@@ -81,9 +51,9 @@ struct IdUse {
   std::string what;
 };
 
-class Parser {
+class Parser : public YamlChecker {
  public:
-  explicit Parser(std::string file) : file_(std::move(file)) {}
+  explicit Parser(std::string file) : YamlChecker(std::move(file)) {}
 
   // A path of the script, against the script's folder as the script's own path names it.
   std::string resolve(const std::string& p) const {
@@ -92,79 +62,7 @@ class Parser {
     return path.lexically_normal().string();
   }
 
-  std::vector<Diagnostic> diags;
   std::vector<IdUse> nodeUses, hotspotUses;
-
-  void error(SourceMark m, std::string code, std::string msg) {
-    diags.push_back({file_, m.line, m.column, Severity::Error, std::move(msg), std::move(code)});
-  }
-  void warning(SourceMark m, std::string code, std::string msg) {
-    diags.push_back({file_, m.line, m.column, Severity::Warning, std::move(msg), std::move(code)});
-  }
-
-  std::vector<Entry> entries(const YAML::Node& map, const std::vector<std::string>& allowed,
-                             const std::string& where) {
-    std::vector<Entry> out;
-    std::map<std::string, SourceMark> seen;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      const YAML::Node k = it->first;
-      const SourceMark km = markOf(k);
-      if (!k.IsScalar()) {
-        error(km, "key-type", "keys of " + where + " must be plain words, got " + describe(k));
-        continue;
-      }
-      const std::string key = k.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string msg = "unknown key " + describe(k) + " in " + where;  // describe: at most 40 chars
-        const std::string near = nearestWord(key, allowed);
-        if (!near.empty()) msg += " (did you mean '" + near + "'?)";
-        error(km, "unknown-key", msg);
-        continue;
-      }
-      if (auto s = seen.find(key); s != seen.end()) {
-        error(km, "duplicate-key",
-              "duplicate key '" + key + "' in " + where + " (first at line " +
-                  std::to_string(s->second.line) + ")");
-        continue;
-      }
-      seen[key] = km;
-      out.push_back({key, it->second, km});
-    }
-    return out;
-  }
-
-  bool expectMap(const YAML::Node& n, const std::string& what) {
-    if (n.IsMap()) return true;
-    error(markOf(n), "type", what + ": expected a mapping, got " + describe(n));
-    return false;
-  }
-
-  std::optional<double> number(const YAML::Node& n, const std::string& what) {
-    if (n.IsScalar()) {
-      try {
-        const double v = n.as<double>();
-        if (std::isfinite(v)) return v;
-        error(markOf(n), "range", what + ": must be a finite number, got " + describe(n));
-        return std::nullopt;
-      } catch (const YAML::Exception&) {
-      }
-    }
-    error(markOf(n), "type", what + ": expected a number, got " + describe(n));
-    return std::nullopt;
-  }
-
-  std::optional<double> numberIn(const YAML::Node& n, const std::string& what, double lo,
-                                 double hi, bool openLo = false) {
-    auto v = number(n, what);
-    if (!v) return v;
-    if ((openLo ? !(*v > lo) : !(*v >= lo)) || !(*v <= hi)) {
-      error(markOf(n), "range",
-            what + ": " + fmtNum(*v) + " is outside " + (openLo ? "(" : "[") + fmtNum(lo) + ", " +
-                fmtNum(hi) + "]");
-      return std::nullopt;
-    }
-    return v;
-  }
 
   std::optional<double> duration(const YAML::Node& n, const std::string& what) {
     auto d = number(n, what);
@@ -199,12 +97,6 @@ class Parser {
       }
     }
     error(markOf(n), "type", what + ": expected true or false, got " + describe(n));
-    return std::nullopt;
-  }
-
-  std::optional<std::string> string(const YAML::Node& n, const std::string& what) {
-    if (n.IsScalar() && !n.Scalar().empty()) return n.Scalar();
-    error(markOf(n), "type", what + ": expected a string, got " + describe(n));
     return std::nullopt;
   }
 
@@ -669,7 +561,6 @@ class Parser {
   }
 
  private:
-  std::string file_;
   fs::path dir_;
   int width_ = 640, height_ = 360;
   std::map<std::string, SourceMark> outputs_;

@@ -355,6 +355,30 @@ struct Mapper {
   }
 };
 
+// Calls f(Mapper<M, Flag, Fast>{m}) for the layout's mapping M, its variant flag (equal-area
+// cross, octahedral clover) and the math mode, each a compile-time constant: the one place where
+// a frame's (or a test's) variant is chosen.
+template <class F>
+void withMapper(const Layout& layout, bool fastMath, F&& f) {
+  auto withFast = [&](const auto& m, auto flag) {
+    using M = std::decay_t<decltype(m)>;
+    if (fastMath) f(Mapper<M, decltype(flag)::value, true>{m});
+    else f(Mapper<M, decltype(flag)::value, false>{m});
+  };
+  layout.visit([&](const auto& m) {
+    using M = std::decay_t<decltype(m)>;
+    if constexpr (std::is_same_v<M, CrossMapping>) {
+      if (m.equalArea) withFast(m, std::true_type{});
+      else withFast(m, std::false_type{});
+    } else if constexpr (std::is_same_v<M, CloverMapping>) {
+      if (m.octahedral) withFast(m, std::true_type{});
+      else withFast(m, std::false_type{});
+    } else {
+      withFast(m, std::false_type{});
+    }
+  });
+}
+
 // Texel coordinates of `n` rays at pixel coordinates (x0 + k * step + ox, py), k < n, into
 // cx, cy (which have room for n rounded up to whole batches).
 template <bool Simd, class Map>
@@ -518,23 +542,7 @@ void dispatch(const Layout& layout, const Job& job, const RenderOptions& o, int 
       case Sampling::Bicubic: withDup(std::integral_constant<Sampling, Sampling::Bicubic>{}); break;
     }
   };
-  auto withFast = [&](const auto& m, auto flag) {
-    using M = std::decay_t<decltype(m)>;
-    if (o.fastMath) withSampling(Mapper<M, decltype(flag)::value, true>{m});
-    else withSampling(Mapper<M, decltype(flag)::value, false>{m});
-  };
-  layout.visit([&](const auto& m) {
-    using M = std::decay_t<decltype(m)>;
-    if constexpr (std::is_same_v<M, CrossMapping>) {
-      if (m.equalArea) withFast(m, std::true_type{});
-      else withFast(m, std::false_type{});
-    } else if constexpr (std::is_same_v<M, CloverMapping>) {
-      if (m.octahedral) withFast(m, std::true_type{});
-      else withFast(m, std::false_type{});
-    } else {
-      withFast(m, std::false_type{});
-    }
-  });
+  withMapper(layout, o.fastMath, withSampling);
 }
 
 int resolveThreads(int t) {
@@ -621,23 +629,7 @@ void detail::mapDirections(const Layout& layout, bool fastMath, bool simdPath, c
       for (int k = 0; k < n; ++k) mapper(x[k], y[k], z[k], px[k], py[k]);
     }
   };
-  auto withFast = [&](const auto& m, auto flag) {
-    using M = std::decay_t<decltype(m)>;
-    if (fastMath) run(Mapper<M, decltype(flag)::value, true>{m});
-    else run(Mapper<M, decltype(flag)::value, false>{m});
-  };
-  layout.visit([&](const auto& m) {
-    using M = std::decay_t<decltype(m)>;
-    if constexpr (std::is_same_v<M, CrossMapping>) {
-      if (m.equalArea) withFast(m, std::true_type{});
-      else withFast(m, std::false_type{});
-    } else if constexpr (std::is_same_v<M, CloverMapping>) {
-      if (m.octahedral) withFast(m, std::true_type{});
-      else withFast(m, std::false_type{});
-    } else {
-      withFast(m, std::false_type{});
-    }
-  });
+  withMapper(layout, fastMath, run);
 }
 
 RenderOptions qualityPreset(std::string_view name) {

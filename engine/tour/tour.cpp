@@ -1,5 +1,7 @@
 #include "engine/tour/tour.hpp"
 
+#include "engine/tour/yaml_checker.hpp"
+
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
@@ -85,125 +87,10 @@ struct RawNode {
   bool hasId = false;
 };
 
-SourceMark markOf(const YAML::Node& n) {
-  const YAML::Mark m = n.Mark();
-  if (m.is_null()) return {};
-  return {m.line + 1, m.column + 1};
-}
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Scalar: {
-      std::string s = n.Scalar();
-      if (s.size() > 40) s = s.substr(0, 37) + "...";
-      return "'" + s + "'";
-    }
-    default: return "nothing";
-  }
-}
-
-std::string fmtNum(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
-
-// The keys of one mapping, in file order, checked against the keys its context allows.
-struct Entry {
-  std::string key;
-  YAML::Node value;
-  SourceMark keyMark;
-};
-
-class Parser {
+class Parser : public YamlChecker {
  public:
-  Parser(std::string file, TourLoadOptions options) : file_(std::move(file)), options_(options) {}
-
-  std::vector<Diagnostic> diags;
-
-  void error(SourceMark m, std::string code, std::string msg) {
-    diags.push_back({file_, m.line, m.column, Severity::Error, std::move(msg), std::move(code)});
-  }
-  void warning(SourceMark m, std::string code, std::string msg) {
-    diags.push_back({file_, m.line, m.column, Severity::Warning, std::move(msg), std::move(code)});
-  }
-
-  // The entries of a mapping; unknown and duplicate keys are reported (and dropped).
-  std::vector<Entry> entries(const YAML::Node& map, const std::vector<std::string>& allowed,
-                             const std::string& where) {
-    std::vector<Entry> out;
-    std::map<std::string, SourceMark> seen;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      const YAML::Node k = it->first;
-      const SourceMark km = markOf(k);
-      if (!k.IsScalar()) {
-        error(km, "key-type", "keys of " + where + " must be plain words, got " + describe(k));
-        continue;
-      }
-      const std::string key = k.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string msg = "unknown key " + describe(k) + " in " + where;  // describe: at most 40 chars
-        const std::string near = nearestWord(key, allowed);
-        if (!near.empty()) msg += " (did you mean '" + near + "'?)";
-        error(km, "unknown-key", msg);
-        continue;
-      }
-      if (auto s = seen.find(key); s != seen.end()) {
-        error(km, "duplicate-key",
-              "duplicate key '" + key + "' in " + where + " (first at line " +
-                  std::to_string(s->second.line) + ")");
-        continue;
-      }
-      seen[key] = km;
-      out.push_back({key, it->second, km});
-    }
-    return out;
-  }
-
-  bool expectMap(const YAML::Node& n, const std::string& what) {
-    if (n.IsMap()) return true;
-    error(markOf(n), "type", what + ": expected a mapping, got " + describe(n));
-    return false;
-  }
-
-  std::optional<double> number(const YAML::Node& n, const std::string& what) {
-    if (n.IsScalar()) {
-      try {
-        const double v = n.as<double>();
-        if (std::isfinite(v)) return v;
-        error(markOf(n), "range", what + ": must be a finite number, got " + describe(n));
-        return std::nullopt;
-      } catch (const YAML::Exception&) {
-      }
-    }
-    error(markOf(n), "type", what + ": expected a number, got " + describe(n));
-    return std::nullopt;
-  }
-
-  // A number within [lo, hi] (open ends when the flags say so).
-  std::optional<double> numberIn(const YAML::Node& n, const std::string& what, double lo,
-                                 double hi, bool openLo = false, bool openHi = false) {
-    auto v = number(n, what);
-    if (!v) return v;
-    const bool below = openLo ? !(*v > lo) : !(*v >= lo);
-    const bool above = openHi ? !(*v < hi) : !(*v <= hi);
-    if (below || above) {
-      error(markOf(n), "range",
-            what + ": " + fmtNum(*v) + " is outside " + (openLo ? "(" : "[") + fmtNum(lo) + ", " +
-                fmtNum(hi) + (openHi ? ")" : "]"));
-      return std::nullopt;
-    }
-    return v;
-  }
-
-  std::optional<std::string> string(const YAML::Node& n, const std::string& what) {
-    if (n.IsScalar() && !n.Scalar().empty()) return n.Scalar();
-    error(markOf(n), "type", what + ": expected a string, got " + describe(n));
-    return std::nullopt;
-  }
+  Parser(std::string file, TourLoadOptions options)
+      : YamlChecker(std::move(file)), options_(options) {}
 
   std::optional<std::pair<double, double>> pair(const YAML::Node& n, const std::string& what) {
     if (!n.IsSequence() || n.size() != 2) {
@@ -609,7 +496,6 @@ class Parser {
   }
 
  private:
-  std::string file_;
   TourLoadOptions options_;
 };
 

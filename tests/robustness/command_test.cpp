@@ -118,10 +118,17 @@ SweepResult interruptSweep(const std::vector<std::string>& args, const fs::path&
       EXPECT_NO_THROW(readMap(output.string()));
       continue;
     }
-    ++r.interrupted;
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
         << "after " << delay << " s: status " << status << ", output:\n" << readBytes(log);
-    EXPECT_EQ(readBytes(output), previous) << "SIGINT after " << delay << " s changed " << output;
+    if (readBytes(output) != previous) {
+      // The signal came after the rename, the commit point (while the process was exiting):
+      // the output must then be the new, complete map, and nothing else may be left behind.
+      EXPECT_NO_THROW(readMap(output.string())) << "SIGINT after " << delay << " s";
+      for (std::size_t i = 0; i < dirs.size(); ++i) EXPECT_EQ(filesIn(dirs[i]), before[i]);
+      r.completed = true;
+      continue;
+    }
+    ++r.interrupted;
     for (std::size_t i = 0; i < dirs.size(); ++i) {
       const std::set<std::string> now = filesIn(dirs[i]);
       EXPECT_EQ(now, before[i]) << "SIGINT after " << delay << " s left files behind in " << dirs[i];
