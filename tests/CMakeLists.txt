@@ -5,6 +5,23 @@ include(GoogleTest)
 # OCC_TEST_DATA points at generated fixtures (never at ../shared).
 set(OCC_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${OCC_TEST_TMP})
+
+# Registers a GoogleTest executable with CTest: one CTest test per test case, except in the
+# sanitizer build, where the whole executable is one CTest test. An OpenImageIO-linked process
+# takes about 0.8 s to start under ASan, which over 300 test cases was most of the sanitizer
+# run; a failing case still fails its executable's test, with GoogleTest's report in the output.
+function(occ_add_gtests target label)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  if(OCC_SANITIZE)
+    add_test(NAME ${target} COMMAND ${target})
+    set_tests_properties(${target} PROPERTIES LABELS ${label} TIMEOUT 1500)
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT})
+  endif()
+endfunction()
 function(occ_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
   if(NOT srcs)
@@ -15,7 +32,7 @@ function(occ_tests module)
   target_compile_definitions(occ_test_${module} PRIVATE
     OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}"
     OCC_BINARY="$<TARGET_FILE:occ>")
-  gtest_discover_tests(occ_test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+  occ_add_gtests(occ_test_${module} ${module})
 endfunction()
 
 foreach(m geometry maps scene render tour play)

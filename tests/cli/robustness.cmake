@@ -10,5 +10,5 @@ if(robustness_srcs)
     OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}"
     OCC_BINARY="$<TARGET_FILE:occ>")
   add_dependencies(occ_test_robustness occ)  # the command-level tests run it
-  gtest_discover_tests(occ_test_robustness DISCOVERY_TIMEOUT 60 PROPERTIES LABELS robustness TIMEOUT 300)
+  occ_add_gtests(occ_test_robustness robustness)
 endif()

@@ -7,7 +7,7 @@ file(GLOB viewer_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/
 add_executable(occ_test_viewer ${viewer_test_srcs})
 target_link_libraries(occ_test_viewer PRIVATE occ_viewer_input GTest::gtest GTest::gtest_main)
 target_compile_definitions(occ_test_viewer PRIVATE OCC_TEST_TMP="${OCC_TEST_TMP}")
-gtest_discover_tests(occ_test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
+occ_add_gtests(occ_test_viewer viewer)
 
 # End to end under Xvfb (tests/viewer/xvfb_test.sh), after the demo maps (the fixture of
 # tests/cli/play.cmake). Skipped (77) when xvfb-run is missing.
