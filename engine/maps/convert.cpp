@@ -372,8 +372,23 @@ class Resampler {
     return p;
   }
 
-  static bool close(const Vec2d& a, const Vec2d& b) {
-    return std::abs(a.x - b.x) <= kTolerance && std::abs(a.y - b.y) <= kTolerance;
+  // The level a tile's texels sample (levelFor of their footprint, from the corners).
+  int tileLevel(int ni, int nj, const Vec2d& p00, const Vec2d& p10, const Vec2d& p01,
+                const Vec2d& p11) const {
+    const Vec2d B = p10 - p00, C = p01 - p00, D = p11 - p10 - p01 + p00;
+    const double xExt = (std::max(std::abs(B.x), std::abs(B.x + D.x)) / ni +
+                         std::max(std::abs(C.x), std::abs(C.x + D.x)) / nj);
+    const double yExt = (std::max(std::abs(B.y), std::abs(B.y + D.y)) / ni +
+                         std::max(std::abs(C.y), std::abs(C.y + D.y)) / nj);
+    const double r0 = std::min({p00.y, p10.y, p01.y, p11.y}), r1 = std::max({p00.y, p10.y, p01.y, p11.y});
+    return levelFor(xExt, yExt, r0, r1);
+  }
+
+  // Whether the interpolated position b is within kTolerance texels of the exact a, in texels of
+  // the level sampled (whose columns are 1 / xScale level-0 columns wide): near latlong's poles
+  // x curves fast, but only errors in the texels actually read matter.
+  static bool close(const Vec2d& a, const Vec2d& b, double xScale) {
+    return std::abs(a.x - b.x) * xScale <= kTolerance && std::abs(a.y - b.y) <= kTolerance;
   }
 
   // The tile [i0, i0 + ni) x [j0, j0 + nj) with the mapping at its corners.
@@ -387,12 +402,13 @@ class Resampler {
       return p00 * ((1 - s) * (1 - t)) + p10 * (s * (1 - t)) + p01 * ((1 - s) * t) + p11 * (s * t);
     };
     // The corners of the quarters, mapped exactly, tested against the interpolation in order.
+    const double xs = levels_[std::size_t(tileLevel(ni, nj, p00, p10, p01, p11))].xScale;
     const Vec2d pc = exact(xm, ym, p00);
-    bool smooth = close(pc, interp(u, v));
+    bool smooth = close(pc, interp(u, v), xs);
     const Vec2d pt = exact(xm, j0, p00), pb = exact(xm, j0 + nj, p00);
     const Vec2d pl = exact(i0, ym, p00), pr = exact(i0 + ni, ym, p00);
-    smooth = smooth && close(pt, interp(u, 0)) && close(pb, interp(u, 1)) &&
-             close(pl, interp(0, v)) && close(pr, interp(1, v));
+    smooth = smooth && close(pt, interp(u, 0), xs) && close(pb, interp(u, 1), xs) &&
+             close(pl, interp(0, v), xs) && close(pr, interp(1, v), xs);
     if (smooth) return interpolated(i0, j0, ni, nj, p00, p10, p01, p11);
     if (ni == 1 && nj == 1) return exactTexel(i0, j0);
     // pl, pr are corners of the halves when only j is split, pt, pb when only i is.
@@ -433,12 +449,7 @@ class Resampler {
   void interpolated(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
     // p(u, v) = A + B u + C v + D u v over the tile, u, v in [0, 1], in level-0 pixels.
     Vec2d A = p00, B = p10 - p00, C = p01 - p00, D = p11 - p10 - p01 + p00;
-    const double xExt = (std::max(std::abs(B.x), std::abs(B.x + D.x)) / ni +
-                         std::max(std::abs(C.x), std::abs(C.x + D.x)) / nj);
-    const double yExt = (std::max(std::abs(B.y), std::abs(B.y + D.y)) / ni +
-                         std::max(std::abs(C.y), std::abs(C.y + D.y)) / nj);
-    const double r0 = std::min({p00.y, p10.y, p01.y, p11.y}), r1 = std::max({p00.y, p10.y, p01.y, p11.y});
-    const SourceLevel& lv = levels_[std::size_t(levelFor(xExt, yExt, r0, r1))];
+    const SourceLevel& lv = levels_[std::size_t(tileLevel(ni, nj, p00, p10, p01, p11))];
     A.x *= lv.xScale;  // the mapping is linear in x: move it onto the level
     B.x *= lv.xScale;
     C.x *= lv.xScale;
