@@ -31,7 +31,11 @@ for p in "${panos[@]}"; do
     ms=$(( ($(date +%s%N) - start) / 1000000 ))
     read -r texels ptype lum < <("$occ" info "$dir/m.exr" --json | python3 -c \
       'import json,sys; d=json.load(sys.stdin); print(d["texels"], d["pixel_type"], "%.5g" % d["luminance"]["mean"])')
-    psnr=$( (oiiotool "$p" "$dir/back.exr" --diff 2>&1 || true) | sed -nE 's/.*Peak SNR = *([0-9.inf]+).*/\1/p')
-    printf "%-14s %-11s %12s %8s %10s %12s %9s\n" "$name" "$l" "$texels" "$ptype" "$lum" "${psnr:-?} dB" "$((ms / 1000)).$(printf %03d $((ms % 1000)))"
+    diff=$(oiiotool "$p" "$dir/back.exr" --diff 2>&1 || true)
+    psnr=$(sed -nE 's/.*Peak SNR = *([0-9.inf]+).*/\1/p' <<< "$diff")
+    # oiiotool prints no figures for identical images (latlong to latlong is a copy).
+    if [ -z "$psnr" ] && grep -q '^PASS' <<< "$diff"; then psnr=identical; fi
+    [ "$psnr" = identical ] || psnr="${psnr:-?} dB"
+    printf "%-14s %-11s %12s %8s %10s %12s %9s\n" "$name" "$l" "$texels" "$ptype" "$lum" "$psnr" "$((ms / 1000)).$(printf %03d $((ms % 1000)))"
   done
 done
