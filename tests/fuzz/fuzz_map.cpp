@@ -2,23 +2,13 @@
 // throw MapError, whose message starts with the file's path; the budget (64 MiB here, far below
 // libFuzzer's 2 GiB RSS limit) must refuse big headers before anything is allocated.
 #include "engine/maps/map_file.hpp"
+#include "tests/fuzz/fuzz_input.hpp"
 
 #include <cstdint>
 #include <cstdlib>
-#include <fstream>
 #include <string>
-#include <unistd.h>
 
 namespace {
-
-const std::string& tempPath() {
-  static const std::string path = [] {
-    const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/occ_fuzz_map_" + std::to_string(getpid()) +
-           ".exr";
-  }();
-  return path;
-}
 
 constexpr std::int64_t kBudget = std::int64_t(64) << 20;
 
@@ -29,11 +19,7 @@ void checkMessage(const occ::MapError& e, const std::string& path) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string& path = tempPath();
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
-  }
+  const std::string& path = occ::fuzz::writeInput("map", ".exr", data, size);
   try {
     const occ::MapHeader h = occ::readMapHeader(path);
     (void)h;

@@ -2,32 +2,14 @@
 // bad input, so any exception escaping it is a finding, as is any crash, leak or UB; every error
 // must come back as a diagnostic naming the script (or the tour it names).
 #include "engine/play/script.hpp"
+#include "tests/fuzz/fuzz_input.hpp"
 
 #include <cstdint>
 #include <cstdlib>
-#include <fstream>
 #include <string>
-#include <unistd.h>
-
-namespace {
-
-const std::string& tempPath() {
-  static const std::string path = [] {
-    const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/occ_fuzz_script_" + std::to_string(getpid()) +
-           ".yaml";
-  }();
-  return path;
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string& path = tempPath();
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
-  }
+  const std::string& path = occ::fuzz::writeInput("script", ".yaml", data, size);
   const occ::ScriptLoad load = occ::loadScript(path);
   for (const occ::Diagnostic& d : load.diagnostics)
     if (d.file.empty() || d.message.empty()) std::abort();

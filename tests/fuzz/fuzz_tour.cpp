@@ -2,33 +2,15 @@
 // any exception escaping it is a finding, as is any crash, leak or UB; every error must come back
 // as a diagnostic naming the file.
 #include "engine/tour/tour.hpp"
+#include "tests/fuzz/fuzz_input.hpp"
 
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <string>
-#include <unistd.h>
-
-namespace {
-
-const std::string& tempPath() {
-  static const std::string path = [] {
-    const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/occ_fuzz_tour_" + std::to_string(getpid()) +
-           ".yaml";
-  }();
-  return path;
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string& path = tempPath();
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
-  }
+  const std::string& path = occ::fuzz::writeInput("tour", ".yaml", data, size);
   // Map files are not checked: the fuzzer explores the format, not the file system.
   occ::TourLoadOptions options;
   options.checkMapFiles = false;
