@@ -168,19 +168,6 @@ struct SourceLevel {
   }
 };
 
-// Coordinates are clamped first: NaN lands on the lower bound, and the integer conversion below
-// is always defined. Rows to [-2, h + 2]; columns of a wrapping source to one turn either side
-// (Resampler::unwrap moves positions by whole turns), otherwise to [-2, w + 2].
-inline float clampCoord(float x, float lo, float hi) {
-  x = lo < x ? x : lo;
-  return x < hi ? x : hi;
-}
-inline void clampCoords(const SourceLevel& s, float& x, float& y) {
-  const float w = float(s.w);
-  x = s.wrap ? clampCoord(x, -w - 2.0f, 2.0f * w + 2.0f) : clampCoord(x, -2.0f, w + 2.0f);
-  y = clampCoord(y, -2.0f, float(s.h) + 2.0f);
-}
-
 // Texels are 3 floats; the fast paths load 4 (one SSE register, the 4th lane is the next texel's
 // red and is ignored), so they only run where one more float follows within the row.
 inline __m128 load3(const float* t) { return _mm_loadu_ps(t); }
@@ -194,37 +181,36 @@ inline __m128 madd(__m128 a, float w, __m128 acc) {
   return _mm_add_ps(acc, _mm_mul_ps(a, _mm_set1_ps(w)));
 }
 
-// A bilinear tap at continuous pixel coordinates (texel centres at +0.5).
-inline __m128 tap(const SourceLevel& s, float x, float y) {
-  x -= 0.5f;
-  y -= 0.5f;
-  clampCoords(s, x, y);
-  const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float fx = x - fx0, fy = y - fy0;
-  const int ix = int(fx0), iy = int(fy0);
-  __m128 p, p1, q, q1;
-  if (ix >= 0 && iy >= 0 && ix + 2 < s.w && iy + 1 < s.h) {
-    const float* a = s.row(iy) + std::size_t(ix) * 3;
-    const float* b = s.row(iy + 1) + std::size_t(ix) * 3;
-    p = load3(a), p1 = load3(a + 3), q = load3(b), q1 = load3(b + 3);
-  } else {  // across the seam, a pole or the border
-    p = load3Safe(s.texel(ix, iy)), p1 = load3Safe(s.texel(ix + 1, iy));
-    q = load3Safe(s.texel(ix, iy + 1)), q1 = load3Safe(s.texel(ix + 1, iy + 1));
-  }
-  const __m128 top = madd(_mm_sub_ps(p1, p), fx, p), bot = madd(_mm_sub_ps(q1, q), fx, q);
-  return madd(_mm_sub_ps(bot, top), fy, top);
+// Tap coordinates (texel centres at +0.5, already shifted by -0.5) are clamped first, so that NaN
+// lands on the lower bound and the integer conversion is always defined: rows to [-2, h + 2];
+// columns of a wrapping source to one turn either side (Resampler::unwrap moves positions by
+// whole turns), otherwise to [-2, w + 2]. max first: maxps returns its second operand for NaN.
+inline void clampCoords(const SourceLevel& s, __m128& x, __m128& y) {
+  const float w = float(s.w);
+  x = _mm_min_ps(_mm_max_ps(x, _mm_set1_ps(s.wrap ? -w - 2.0f : -2.0f)),
+                 _mm_set1_ps(s.wrap ? 2.0f * w + 2.0f : w + 2.0f));
+  y = _mm_min_ps(_mm_max_ps(y, _mm_set1_ps(-2.0f)), _mm_set1_ps(float(s.h) + 2.0f));
 }
 
-// The sum of four bilinear taps at (x[k], y[k]): tap() with the coordinate arithmetic of the four
-// done at once.
-inline __m128 tap4(const SourceLevel& s, __m128 x, __m128 y) {
-  const float w = float(s.w);
-  const __m128 lo = _mm_set1_ps(s.wrap ? -w - 2.0f : -2.0f), hi = _mm_set1_ps(s.wrap ? 2.0f * w + 2.0f : w + 2.0f);
+// The 2 x 2 texels from (i, j): p, p1 (row j), q, q1 (row j + 1), with 4-float loads inside the
+// image, through SourceLevel::texel across the seam, a pole or the border.
+inline void texels2x2(const SourceLevel& s, int i, int j, __m128 t[4]) {
+  if (i >= 0 && j >= 0 && i + 2 < s.w && j + 1 < s.h) {
+    const float* a = s.row(j) + std::size_t(i) * 3;
+    const float* b = s.row(j + 1) + std::size_t(i) * 3;
+    t[0] = load3(a), t[1] = load3(a + 3), t[2] = load3(b), t[3] = load3(b + 3);
+  } else {
+    t[0] = load3Safe(s.texel(i, j)), t[1] = load3Safe(s.texel(i + 1, j));
+    t[2] = load3Safe(s.texel(i, j + 1)), t[3] = load3Safe(s.texel(i + 1, j + 1));
+  }
+}
+
+// The sum of bilinear taps at (x[k], y[k]), k < n (lanes beyond n are ignored): the coordinate
+// arithmetic of the four lanes is done at once, the texel loads per lane.
+inline __m128 bilinearTaps(const SourceLevel& s, __m128 x, __m128 y, int n) {
   x = _mm_sub_ps(x, _mm_set1_ps(0.5f));
   y = _mm_sub_ps(y, _mm_set1_ps(0.5f));
-  // max first: a NaN lane becomes the lower bound (maxps returns its second operand).
-  x = _mm_min_ps(_mm_max_ps(x, lo), hi);
-  y = _mm_min_ps(_mm_max_ps(y, _mm_set1_ps(-2.0f)), _mm_set1_ps(float(s.h) + 2.0f));
+  clampCoords(s, x, y);
   // floor with SSE2: truncate, then step down where that rounded up (negative fractions).
   __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
   ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
@@ -240,24 +226,24 @@ inline __m128 tap4(const SourceLevel& s, __m128 x, __m128 y) {
   _mm_store_si128(reinterpret_cast<__m128i*>(cx), ix);
   _mm_store_si128(reinterpret_cast<__m128i*>(cy), iy);
   __m128 acc = _mm_setzero_ps();
-  for (int k = 0; k < 4; ++k) {
-    const int i = cx[k], j = cy[k];
-    __m128 p, p1, q, q1;
-    if (i >= 0 && j >= 0 && i + 2 < s.w && j + 1 < s.h) {
-      const float* a = s.row(j) + std::size_t(i) * 3;
-      const float* b = s.row(j + 1) + std::size_t(i) * 3;
-      p = load3(a), p1 = load3(a + 3), q = load3(b), q1 = load3(b + 3);
-    } else {
-      p = load3Safe(s.texel(i, j)), p1 = load3Safe(s.texel(i + 1, j));
-      q = load3Safe(s.texel(i, j + 1)), q1 = load3Safe(s.texel(i + 1, j + 1));
-    }
-    acc = madd(p, w00[k], acc);
-    acc = madd(p1, w10[k], acc);
-    acc = madd(q, w01[k], acc);
-    acc = madd(q1, w11[k], acc);
+  for (int k = 0; k < n; ++k) {
+    __m128 t[4];
+    texels2x2(s, cx[k], cy[k], t);
+    acc = madd(t[0], w00[k], acc);
+    acc = madd(t[1], w10[k], acc);
+    acc = madd(t[2], w01[k], acc);
+    acc = madd(t[3], w11[k], acc);
   }
   return acc;
 }
+
+// One bilinear tap at continuous pixel coordinates (texel centres at +0.5).
+inline __m128 tap(const SourceLevel& s, float x, float y) {
+  return bilinearTaps(s, _mm_set1_ps(x), _mm_set1_ps(y), 1);
+}
+
+// The sum of four bilinear taps at (x[k], y[k]).
+inline __m128 tap4(const SourceLevel& s, __m128 x, __m128 y) { return bilinearTaps(s, x, y, 4); }
 
 // The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
 // the one below (while that count is even and at least 32) and keeps the rows of the polar caps

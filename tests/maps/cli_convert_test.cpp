@@ -35,15 +35,7 @@ CmdResult occ(const std::string& args) {
 
 std::string q(const std::string& s) { return "'" + s + "'"; }
 
-void writeImage(const std::string& path, int w, int h, int nch, OIIO::TypeDesc type,
-                const std::vector<float>& px) {
-  auto out = OIIO::ImageOutput::create(path);
-  ASSERT_TRUE(out) << OIIO::geterror();
-  OIIO::ImageSpec spec(w, h, nch, type);
-  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
-  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data())) << out->geterror();
-  out->close();
-}
+using test::writeImage;
 
 std::vector<float> gradient(int w, int h, int nch, float scale) {
   std::vector<float> px(std::size_t(w) * h * nch);

@@ -14,14 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void writeImage(const std::string& path, int w, int h, int nch, OIIO::TypeDesc type, const std::vector<float>& px) {
-  auto out = OIIO::ImageOutput::create(path);
-  ASSERT_TRUE(out) << OIIO::geterror();
-  OIIO::ImageSpec spec(w, h, nch, type);
-  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
-  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data())) << out->geterror();
-  out->close();
-}
+using test::writeImage;
 
 std::vector<float> ramp(int w, int h, int nch, float scale) {
   std::vector<float> px(std::size_t(w) * h * nch);
@@ -30,15 +23,7 @@ std::vector<float> ramp(int w, int h, int nch, float scale) {
 }
 
 void expectError(const std::string& path, const std::string& what, const PanoramaOptions& o = {}) {
-  try {
-    loadPanoramaOrMap(path, o);
-    ADD_FAILURE() << "no error for " << path;
-  } catch (const MapError& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
-    EXPECT_NE(m.find(what), std::string::npos) << m;
-    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-  }
+  test::expectMapError([&] { loadPanoramaOrMap(path, o); }, path, what);
 }
 
 TEST(Input, FloatFormatsAreReadAsLinearLatlong) {

@@ -23,19 +23,7 @@ void writeBytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
 }
 
-// Expects a MapError whose message starts with the path and contains `what`.
-template <class F>
-void expectMapError(F&& f, const std::string& path, const std::string& what) {
-  try {
-    f();
-    ADD_FAILURE() << "no error for " << path;
-  } catch (const MapError& e) {
-    const std::string m = e.what();
-    EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
-    EXPECT_NE(m.find(what), std::string::npos) << m;
-    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-  }
-}
+using test::expectMapError;
 
 TEST(MapFile, EveryLayoutRoundTripsInFloatExactly) {
   for (LayoutKind k : kAllLayouts) {

@@ -4,6 +4,7 @@
 
 #include "engine/maps/convert.hpp"
 
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <functional>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace occ::test {
 
@@ -95,6 +97,33 @@ inline Vec3d lookup(const EnvMap& m, const Vec3d& d) {
       acc += Vec3d(t[0], t[1], t[2]) * ((a ? fx : 1 - fx) * (b ? fy : 1 - fy));
     }
   return acc;
+}
+
+// Writes px (w x h x nch floats) as an image in the format the path's extension names, stored
+// as `type`.
+inline void writeImage(const std::string& path, int w, int h, int nch, OIIO::TypeDesc type,
+                       const std::vector<float>& px) {
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out) << OIIO::geterror();
+  OIIO::ImageSpec spec(w, h, nch, type);
+  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data())) << out->geterror();
+  out->close();
+}
+
+// Expects f() to throw a one-line MapError whose message starts with the path and contains
+// `what`.
+template <class F>
+void expectMapError(F&& f, const std::string& path, const std::string& what) {
+  try {
+    f();
+    ADD_FAILURE() << "no error for " << path;
+  } catch (const MapError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
+    EXPECT_NE(m.find(what), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
 }
 
 }  // namespace occ::test
