@@ -302,6 +302,82 @@ constexpr double kTolerance = 0.02;  // source texels: largest error of the inte
 constexpr int kMaxSamples = 16;      // per axis and texel, where the source is much finer
 constexpr int kMaxSamplesExact = 8;
 
+int samplesFor(double sourceTexels) {
+  // At most a source texel apart (the bilinear weights of taps a texel apart sum to one), and
+  // at least 2; the small slack keeps an exact 2.0 at 2 samples.
+  return std::clamp(int(std::ceil(sourceTexels - 1e-3)), 2, kMaxSamples);
+}
+
+// One axis of a separable filter: for each destination texel along it, the weights of source
+// texels first .. first + n - 1 (columns are wrapped into [0, period) when there is one).
+struct Filter1D {
+  struct Taps {
+    int first = 0, n = 0;
+    std::size_t offset = 0;  // into weights
+  };
+  std::vector<Taps> taps;
+  std::vector<float> weights;
+  int maxN = 0;
+};
+
+// The 1-D form of the resampler's filter for `count` destination texels, where pos(t) is the
+// source pixel coordinate at destination coordinate t (any turn of a wrapping source: positions
+// are moved by whole periods to follow on from the texel's first edge): per texel k =
+// samplesFor(its extent) samples at the centres of k equal parts, each a linear tap, weights
+// 1 / k. Tap coordinates are clamped to [lo, hi] like the tiles' (clampCoords).
+template <class Pos>
+Filter1D filter1D(int count, double period, const Pos& pos, double lo, double hi) {
+  Filter1D f;
+  f.taps.resize(std::size_t(count));
+  auto near = [&](double t, double ref) {
+    double p = pos(t);
+    if (period > 0) p += period * std::round((ref - p) / period);
+    return p;
+  };
+  double e0 = pos(0.0);
+  std::array<double, kMaxSamples> t{};
+  for (int i = 0; i < count; ++i) {
+    // The last texel's far edge from inside: at count itself the destination may be another
+    // block (cross's XY cylinder follows its XZ block).
+    const double e1 = near(i + 1 < count ? i + 1.0 : std::nextafter(double(count), 0.0), e0);
+    const int k = samplesFor(std::abs(e1 - e0));
+    double tMin = std::numeric_limits<double>::infinity(), tMax = -tMin;
+    for (int a = 0; a < k; ++a) {
+      t[std::size_t(a)] = std::clamp(near(i + (a + 0.5) / k, e0) - 0.5, lo, hi);
+      tMin = std::min(tMin, t[std::size_t(a)]);
+      tMax = std::max(tMax, t[std::size_t(a)]);
+    }
+    Filter1D::Taps& tp = f.taps[std::size_t(i)];
+    const int first = int(std::floor(tMin));
+    tp.n = int(std::floor(tMax)) + 2 - first;
+    tp.offset = f.weights.size();
+    f.weights.resize(f.weights.size() + std::size_t(tp.n), 0.0f);
+    for (int a = 0; a < k; ++a) {
+      const double c = std::floor(t[std::size_t(a)]), fr = t[std::size_t(a)] - c;
+      f.weights[tp.offset + std::size_t(int(c) - first)] += float((1.0 - fr) / k);
+      f.weights[tp.offset + std::size_t(int(c) - first + 1)] += float(fr / k);
+    }
+    tp.first = period > 0 ? int(first - period * std::floor(first / period)) : first;
+    f.maxN = std::max(f.maxN, tp.n);
+    e0 = e1;
+  }
+  return f;
+}
+
+// The destination rows [first, second) whose mapping from the source is separable (none when
+// first == second). From a latlong source: the XZ cylinder, the upper block of cross and
+// cross-ea, whose angle is the longitude plus a quarter turn and whose height v (w) gives the
+// latitude atan(v) (asin(w)) on every column; and a latlong destination's rows between its poles
+// (its guard rows beyond a pole are half a turn round).
+template <class SM, class DM>
+std::pair<int, int> separableRows(const SM&, const DM& dm) {
+  if constexpr (std::is_same_v<SM, LatLongMapping> && std::is_same_v<DM, CrossMapping>)
+    return {0, dm.blockHeight()};
+  if constexpr (std::is_same_v<SM, LatLongMapping> && std::is_same_v<DM, LatLongMapping>)
+    return {dm.G, dm.G + dm.H};
+  return {0, 0};
+}
+
 // Resamples with the source mapping SM and the destination mapping DM known at compile time (the
 // hot loop has no virtual call and no branch on the layouts).
 //
@@ -320,6 +396,10 @@ constexpr int kMaxSamplesExact = 8;
 // interpolation of the corners is within kTolerance source texels the samples use it, elsewhere
 // the tile is split into its quarters (which reuse the points already mapped), down to single
 // texels whose samples are all mapped exactly.
+//
+// Blocks where the mapping is separable (separableRows: the XZ cylinder of cross from a latlong)
+// need none of this: there the filter is a product of two 1-D filters with every sample mapped
+// exactly, applied in two passes (Resampler::separable).
 template <class SM, class DM>
 class Resampler {
  public:
@@ -329,10 +409,19 @@ class Resampler {
         period_(levels.front().wrap ? double(levels.front().w) : 0.0) {}
 
   void run(ProgressCounter& progress) {
-    const int tilesY = (h_ + kTile - 1) / kTile;
+    const auto [s0, s1] = separableRows(sm_, dm_);
+    if (s1 > s0) separable(s0, s1, progress);
+    tiles(0, s0, progress);
+    tiles(s1, h_, progress);
+  }
+
+ private:
+  // The tiles of rows [r0, r1).
+  void tiles(int r0, int r1, ProgressCounter& progress) {
+    const int tilesY = (r1 - r0 + kTile - 1) / kTile;
     tbb::parallel_for(tbb::blocked_range<int>(0, tilesY, 1), [&](const tbb::blocked_range<int>& r) {
       for (int ty = r.begin(); ty != r.end(); ++ty) {
-        const int j0 = ty * kTile, nj = std::min(kTile, h_ - j0);
+        const int j0 = r0 + ty * kTile, nj = std::min(kTile, r1 - j0);
         Vec2d left0 = exact(0, j0), left1 = exact(0, j0 + nj);
         for (int i0 = 0; i0 < w_; i0 += kTile) {
           const int ni = std::min(kTile, w_ - i0);
@@ -347,7 +436,67 @@ class Resampler {
     });
   }
 
- private:
+  // Rows [r0, r1), where the mapping is separable (separableRows): source x depends on the
+  // destination x alone, source y on the destination y alone. The same filter as the tiles (a
+  // grid of bilinear taps over each texel's footprint, samplesFor of its extent a side) is then
+  // a product of two 1-D filters, applied as two passes: per destination row the few source rows
+  // it reaches are blended into one row (contiguous, a texel's rows at once), which the row's
+  // texels then filter along x. Level 0 only: without the tiles' interpolation the samples cost
+  // little, so the coarser levels would save nothing.
+  void separable(int r0, int r1, ProgressCounter& progress) {
+    const SourceLevel& s = levels_.front();
+    const double yRef = 0.5 * (r0 + r1), xRef = 0.5 * w_;
+    const Filter1D fx = filter1D(w_, period_, [&](double x) { return exact(x, yRef).x; }, -2.0 * s.w, 3.0 * s.w);
+    const Filter1D fy = filter1D(r1 - r0, 0.0, [&](double y) { return exact(xRef, r0 + y).y; }, -2.0, s.h + 2.0);
+    // A blended row holds the source's columns plus, to its right, the first maxN again (so that
+    // a texel's taps need no wrap) and one float of padding for the 4-float loads.
+    const std::size_t rowFloats = std::size_t(s.w + fx.maxN) * 3 + 1;
+    tbb::parallel_for(tbb::blocked_range<int>(0, r1 - r0, 8), [&](const tbb::blocked_range<int>& r) {
+      std::vector<float> blend(rowFloats, 0.0f);
+      for (int jj = r.begin(); jj != r.end(); ++jj) {
+        blendRows(s, fy, jj, blend.data());
+        std::memcpy(blend.data() + std::size_t(s.w) * 3, blend.data(), std::size_t(fx.maxN) * 3 * sizeof(float));
+        float* o = out_ + std::size_t(r0 + jj) * w_ * 3;
+        for (int i = 0; i < w_; ++i, o += 3) {
+          const Filter1D::Taps& t = fx.taps[std::size_t(i)];
+          const float* b = blend.data() + std::size_t(t.first) * 3;
+          const float* wt = fx.weights.data() + t.offset;
+          __m128 acc = _mm_mul_ps(load3(b), _mm_set1_ps(wt[0]));
+          for (int a = 1; a < t.n; ++a) acc = madd(load3(b + 3 * a), wt[a], acc);
+          store3(o, acc);
+        }
+      }
+      progress.add(std::int64_t(r.size()) * w_);
+    });
+  }
+
+  // The source rows that destination row jj of a separable block reaches, blended by its
+  // weights into `row` (the source's width): rows beyond a pole are the rows on the far side,
+  // half a turn round (SourceLevel::texel).
+  static void blendRows(const SourceLevel& s, const Filter1D& fy, int jj, float* row) {
+    const Filter1D::Taps& t = fy.taps[std::size_t(jj)];
+    const std::size_t n = std::size_t(s.w) * 3;
+    for (int b = 0; b < t.n; ++b) {
+      int j = t.first + b;
+      std::size_t shift = 0;
+      if (s.wrap && (j < 0 || j >= s.h)) {
+        j = j < 0 ? -1 - j : 2 * s.h - 1 - j;
+        shift = std::size_t(s.w / 2) * 3;
+      }
+      const float* src = s.row(std::clamp(j, 0, s.h - 1));
+      const float w = fy.weights[t.offset + std::size_t(b)];
+      // row[k] (+)= w * src[(k + shift) mod n], in the two runs the shift makes.
+      auto apply = [&](float* o, const float* in, std::size_t len) {
+        if (b == 0)
+          for (std::size_t k = 0; k < len; ++k) o[k] = w * in[k];
+        else
+          for (std::size_t k = 0; k < len; ++k) o[k] += w * in[k];
+      };
+      apply(row, src + shift, n - shift);
+      apply(row + (n - shift), src, shift);
+    }
+  }
+
   Vec2d exact(double x, double y) const { return sm_.toPixel(dm_.direction(x, y)); }
   // The same, moved by whole turns of a wrapping (latlong) source to within half a turn of
   // `near`: the mapping is smooth across latlong's seam up to that jump of W texels, so tiles
@@ -414,12 +563,6 @@ class Resampler {
     tile(i0 + ha, j0 + hb, ni - ha, nj - hb, pc, pr, pb, p11);
   }
 
-  static int samplesFor(double sourceTexels) {
-    // At most a source texel apart (the bilinear weights of taps a texel apart sum to one), and
-    // at least 2; the small slack keeps an exact 2.0 at 2 samples.
-    return std::clamp(int(std::ceil(sourceTexels - 1e-3)), 2, kMaxSamples);
-  }
-
   // The level for a footprint spanning xExtent x yExtent level-0 texels over source rows
   // [r0, r1]: the coarsest whose x extent is still at least the y extent (and at least a texel)
   // and that holds those rows.
@@ -448,6 +591,7 @@ class Resampler {
     const int ki = samplesFor(extU), kj = samplesFor(extV);
     const float du = 1.0f / float(ki * ni), dv = 1.0f / float(kj * nj);
     const float norm = 1.0f / float(ki * kj);
+    if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, A, B, C, D)) return;
     if (ki == 2 && kj == 2) {  // the common case (texels about the source's size): 4 taps at once
       const __m128 da = _mm_setr_ps(0.5f, 1.5f, 0.5f, 1.5f), db = _mm_setr_ps(0.5f, 0.5f, 1.5f, 1.5f);
       for (int j = j0; j < j0 + nj; ++j) {
@@ -483,6 +627,77 @@ class Resampler {
         store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
       }
     }
+  }
+
+  // The common case of `interpolated` (2 x 2 taps a texel, mapping p(u, v) = A + B u + C v +
+  // D u v on the level lv) where every tap lies well inside the rows and columns the level
+  // stores: the samples of a bilinear patch lie within its corners' bounding box, so a box
+  // check of the corners replaces the per-tap wrap, clamp and border tests, and tap offsets are
+  // counted from the box's first row. Returns false (nothing written) otherwise.
+  bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Vec2d& A,
+                          const Vec2d& B, const Vec2d& C, const Vec2d& D) {
+    const Vec2d q[4] = {A, A + B, A + C, A + B + C + D};
+    double x0 = q[0].x, x1 = q[0].x, y0 = q[0].y, y1 = q[0].y;
+    for (const Vec2d& p : q) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    // Tap cells [floor(c - 0.5), +1]; the 4-float load of a cell's right texel reads one float
+    // of the texel after it, so x stays 2 texels from the right border. The margin covers the
+    // float rounding of the interpolation.
+    constexpr double m = 0.01;
+    if (!(x0 >= 0.5 + m && x1 < lv.w - 2.5 - m && y0 >= 0.5 + m && y1 < lv.h - 1.5 - m)) return false;
+    const int r0 = int(y0 - 0.5), r1 = int(y1 - 0.5) + 1;
+    if (!lv.holdsRows(r0, r1)) return false;
+    // Offsets within the box are computed in float: exact below 2^24.
+    const double span = double(r1 - r0 + 1) * double(lv.stride);
+    if (span >= double(1 << 24)) return false;
+    const float* base = lv.row(r0);  // rows r0 .. r1 follow each other (one cap, or all)
+    const float stride = float(lv.stride);
+    const __m128 da = _mm_setr_ps(0.25f, 0.75f, 0.25f, 0.75f), db = _mm_setr_ps(0.25f, 0.25f, 0.75f, 0.75f);
+    const float du = 1.0f / float(ni), dv = 1.0f / float(nj);
+    // Relative to the box's first row, texel centres at integers (the -0.5 of a tap folded in).
+    const float ax = float(A.x - 0.5), ay = float(A.y - 0.5 - r0);
+    const float bx = float(B.x), by = float(B.y), cx = float(C.x), cy = float(C.y);
+    const float dx = float(D.x), dy = float(D.y);
+    const __m128 quarter = _mm_set1_ps(0.25f), one = _mm_set1_ps(1.0f);
+    for (int j = j0; j < j0 + nj; ++j) {
+      float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
+      const __m128 v = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(j - j0)), db), _mm_set1_ps(dv));
+      const __m128 baseX = _mm_add_ps(_mm_set1_ps(ax), _mm_mul_ps(_mm_set1_ps(cx), v));
+      const __m128 baseY = _mm_add_ps(_mm_set1_ps(ay), _mm_mul_ps(_mm_set1_ps(cy), v));
+      const __m128 slopeX = _mm_add_ps(_mm_set1_ps(bx), _mm_mul_ps(_mm_set1_ps(dx), v));
+      const __m128 slopeY = _mm_add_ps(_mm_set1_ps(by), _mm_mul_ps(_mm_set1_ps(dy), v));
+      for (int i = 0; i < ni; ++i, o += 3) {
+        const __m128 u = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(i)), da), _mm_set1_ps(du));
+        const __m128 x = _mm_add_ps(baseX, _mm_mul_ps(slopeX, u));
+        const __m128 y = _mm_add_ps(baseY, _mm_mul_ps(slopeY, u));
+        // Non-negative: truncation is the floor.
+        const __m128 fxi = _mm_cvtepi32_ps(_mm_cvttps_epi32(x)), fyi = _mm_cvtepi32_ps(_mm_cvttps_epi32(y));
+        const __m128 fx = _mm_sub_ps(x, fxi), fy = _mm_mul_ps(_mm_sub_ps(y, fyi), quarter);
+        const __m128 gx = _mm_sub_ps(one, fx), gy = _mm_sub_ps(quarter, fy);  // 1/4 of each tap
+        const __m128 w00 = _mm_mul_ps(gx, gy), w10 = _mm_mul_ps(fx, gy);
+        const __m128 w01 = _mm_mul_ps(gx, fy), w11 = _mm_mul_ps(fx, fy);
+        alignas(16) std::int32_t off[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(off),
+                        _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(fyi, _mm_set1_ps(stride)),
+                                                    _mm_mul_ps(fxi, _mm_set1_ps(3.0f)))));
+        __m128 acc = _mm_setzero_ps();
+        auto add = [&](const float* p, __m128 wa, __m128 wb, __m128 wc, __m128 wd) {
+          acc = _mm_add_ps(acc, _mm_mul_ps(load3(p), wa));
+          acc = _mm_add_ps(acc, _mm_mul_ps(load3(p + 3), wb));
+          acc = _mm_add_ps(acc, _mm_mul_ps(load3(p + lv.stride), wc));
+          acc = _mm_add_ps(acc, _mm_mul_ps(load3(p + lv.stride + 3), wd));
+        };
+#define OCC_LANE(k)                                                                        \
+  add(base + off[k], _mm_shuffle_ps(w00, w00, k * 0x55), _mm_shuffle_ps(w10, w10, k * 0x55), \
+      _mm_shuffle_ps(w01, w01, k * 0x55), _mm_shuffle_ps(w11, w11, k * 0x55))
+        OCC_LANE(0);
+        OCC_LANE(1);
+        OCC_LANE(2);
+        OCC_LANE(3);
+#undef OCC_LANE
+        store3(o, acc);
+      }
+    }
+    return true;
   }
 
   // A texel where the mapping is not smooth (a seam crosses it, or it is close to a pole):

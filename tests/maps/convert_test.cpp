@@ -119,6 +119,51 @@ TEST(Convert, NoSeamInBilinearLookups) {
   }
 }
 
+// Where the mapping from a latlong source is separable (the XZ block of cross and cross-ea, a
+// latlong destination between its poles) the resampler filters in two 1-D passes. Its result
+// must be the filter's definition with every sample mapped exactly: 2 x 2 bilinear taps (wrapped
+// over the seam and the poles) at the quarter points of each texel, for texels at most twice the
+// source's size.
+TEST(Convert, SeparableBlocksAreTheFilterWithEverySampleMappedExactly) {
+  const EnvMap src = latlong(test::detailed(3 * kTwoPi / kW));
+  const int W = src.width(), H = src.height();
+  auto texel = [&](int i, int j) {
+    if (j < 0) j = -1 - j, i += W / 2;
+    if (j >= H) j = 2 * H - 1 - j, i += W / 2;
+    return src.texel(((i % W) + W) % W, j);
+  };
+  struct Case {
+    Layout dst;
+    int rows0, rows1;  // the separable rows
+  };
+  const Layout cross = Layout::fromDelta(LayoutKind::Cross, kTwoPi / kW);
+  const Layout crossEA = Layout::fromDelta(LayoutKind::CrossEA, kTwoPi / kW);
+  const Layout finer = Layout::fromWidth(LayoutKind::LatLong, 2 * kW + 6, 0);
+  const Layout coarser = Layout::fromWidth(LayoutKind::LatLong, 3 * kW / 4, 3);
+  for (const Case& c : {Case{cross, 0, cross.height() / 2}, Case{crossEA, 0, crossEA.height() / 2},
+                        Case{finer, 0, finer.height()}, Case{coarser, 3, coarser.height() - 3}}) {
+    const EnvMap out = convert(src, c.dst);
+    double worst = 0;
+    for (int j = c.rows0; j < c.rows1; ++j)
+      for (int i = 0; i < c.dst.width(); ++i) {
+        double ref[3] = {0, 0, 0};
+        for (int b = 0; b < 2; ++b)
+          for (int a = 0; a < 2; ++a) {
+            const Vec2d p = src.layout.toPixel(c.dst.direction(i + 0.25 + 0.5 * a, j + 0.25 + 0.5 * b));
+            const double x = p.x - 0.5, y = p.y - 0.5;
+            const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+            const double fx = x - x0, fy = y - y0;
+            for (int ch = 0; ch < 3; ++ch)
+              ref[ch] += 0.25 * ((1 - fx) * (1 - fy) * texel(x0, y0)[ch] + fx * (1 - fy) * texel(x0 + 1, y0)[ch] +
+                                 (1 - fx) * fy * texel(x0, y0 + 1)[ch] + fx * fy * texel(x0 + 1, y0 + 1)[ch]);
+          }
+        for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, std::abs(out.texel(i, j)[ch] - ref[ch]));
+      }
+    // float weights and sums against double: a few ulps of values about 1.
+    EXPECT_LT(worst, 2e-5) << c.dst.name() << " " << c.dst.width() << " x " << c.dst.height();
+  }
+}
+
 TEST(Convert, EveryTexelOfTheOutputIsFinite) {
   const EnvMap src = latlong(sunny, 256);
   for (LayoutKind k : kAllLayouts) {
