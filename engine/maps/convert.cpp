@@ -249,12 +249,15 @@ inline __m128 tap4(const SourceLevel& s, __m128 x, __m128 y) { return bilinearTa
 // the one below (while that count is even and at least 32) and keeps the rows of the polar caps
 // where a destination texel can be more than about 1.5 * 2^l times wider than high in source
 // texels (cos(latitude) <= 1.5 / 2^l, plus two rows): the only rows levelFor can pick it for.
+// They are stored in `scratch` when it is large enough (convert lends the part of the output
+// that is filled last, whose pages are faulted in anyway: fresh pages are what the levels
+// cost on a virtual machine), else in a buffer of their own.
 struct RipLevels {
-  std::vector<TexelBuffer> data;
+  TexelBuffer own;
   std::vector<SourceLevel> levels;  // level 0 (the source) first
 };
 
-RipLevels latlongRipLevels(const EnvMap& src) {
+RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratchFloats) {
   RipLevels rip;
   const int h = src.height();
   SourceLevel base;
@@ -263,9 +266,11 @@ RipLevels latlongRipLevels(const EnvMap& src) {
   base.stride = std::size_t(base.w) * 3;
   base.wrap = true;
   rip.levels.push_back(base);
-  rip.data.reserve(32);
+  // Plan the levels (their sizes and caps), then place and fill them.
+  std::vector<std::size_t> offset;
+  std::size_t total = 0;
   for (int l = 1; rip.levels.back().w % 2 == 0 && rip.levels.back().w / 2 >= 32; ++l) {
-    const SourceLevel below = rip.levels.back();
+    const SourceLevel& below = rip.levels.back();
     const double c = std::min(1.0, 1.5 / double(1 << std::min(l, 30)));
     // Rows whose centre latitude has cos <= c: |latitude| >= acos(c), from each pole.
     int cap = int(std::ceil(double(h) * (0.5 - std::acos(c) / kPi))) + 2;
@@ -277,11 +282,21 @@ RipLevels latlongRipLevels(const EnvMap& src) {
     lv.cap = cap;
     lv.stride = std::size_t(lv.w) * 3;
     lv.xScale = below.xScale * 0.5;
-    const int rows = lv.full() ? h : 2 * cap;
-    TexelBuffer level;
-    resizeZeroed(level, std::size_t(rows) * lv.stride, Fill::None);  // every texel written below
-    lv.top = level.data();
-    lv.bottom = lv.full() ? level.data() : level.data() + std::size_t(cap) * lv.stride;
+    offset.push_back(total);
+    total += std::size_t(lv.full() ? h : 2 * cap) * lv.stride;
+    rip.levels.push_back(lv);
+  }
+  float* store = scratch;
+  if (total > scratchFloats || !scratch) {
+    resizeZeroed(rip.own, total, Fill::None);  // every texel written below
+    store = rip.own.data();
+  }
+  for (std::size_t l = 1; l < rip.levels.size(); ++l) {
+    SourceLevel& lv = rip.levels[l];
+    const SourceLevel& below = rip.levels[l - 1];
+    const int rows = lv.full() ? h : 2 * lv.cap, cap = lv.cap;
+    lv.top = store + offset[l - 1];
+    lv.bottom = lv.full() ? lv.top : lv.top + std::size_t(cap) * lv.stride;
     tbb::parallel_for(tbb::blocked_range<int>(0, rows, 16), [&](const tbb::blocked_range<int>& r) {
       for (int k = r.begin(); k != r.end(); ++k) {
         const int j = lv.full() || k < cap ? k : h - cap + (k - cap);  // the row this is
@@ -291,8 +306,6 @@ RipLevels latlongRipLevels(const EnvMap& src) {
           for (int ch = 0; ch < 3; ++ch) o[i * 3 + ch] = 0.5f * (b[6 * i + ch] + b[6 * i + 3 + ch]);
       }
     });
-    rip.data.push_back(std::move(level));
-    rip.levels.push_back(lv);
   }
   return rip;
 }
@@ -408,11 +421,12 @@ class Resampler {
       : sm_(sm), dm_(dm), levels_(levels), out_(out), w_(dstW), h_(dstH),
         period_(levels.front().wrap ? double(levels.front().w) : 0.0) {}
 
+  // The separable rows last: convert may have lent them to the source's levels.
   void run(ProgressCounter& progress) {
     const auto [s0, s1] = separableRows(sm_, dm_);
-    if (s1 > s0) separable(s0, s1, progress);
     tiles(0, s0, progress);
     tiles(s1, h_, progress);
+    if (s1 > s0) separable(s0, s1, progress);
   }
 
  private:
@@ -850,6 +864,11 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
     if (progress) progress(1.0);
     return out;
   }
+  // Zeroed (from all cores) although the resampler writes every texel: the fresh pages' faults
+  // are then timed apart, and a texel of the tiles missed by a bug would be black, not garbage.
+  EnvMap out = allocateEnvMap(dst);
+  out.meta = src.meta;
+  lap(&ConvertTiming::allocate);
   // A latlong source is read in place (its taps wrap); any other needs a guard band of 2 texels
   // beyond every position toPixel returns.
   EnvMap copy;
@@ -859,7 +878,12 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
   const EnvMap& s = copy.rgb.empty() ? src : copy;
   RipLevels rip;
   if (latlong) {
-    rip = latlongRipLevels(s);
+    // The levels borrow the output's separable rows, which the resampler fills last.
+    std::pair<int, int> rows{0, 0};
+    s.layout.visit([&](const auto& sm) { dst.visit([&](const auto& dm) { rows = separableRows(sm, dm); }); });
+    const std::size_t rowFloats = std::size_t(dst.width()) * 3;
+    rip = latlongRipLevels(s, out.rgb.data() + std::size_t(rows.first) * rowFloats,
+                           std::size_t(rows.second - rows.first) * rowFloats);
   } else {
     SourceLevel lv;
     lv.top = lv.bottom = s.rgb.data();
@@ -869,11 +893,6 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
   }
   const std::vector<SourceLevel>& levels = rip.levels;
   lap(&ConvertTiming::prepare);
-  // Zeroed (from all cores) although the resampler writes every texel: the fresh pages' faults
-  // are then timed apart, and a texel missed by a bug would be black, not garbage.
-  EnvMap out = allocateEnvMap(dst);
-  out.meta = src.meta;
-  lap(&ConvertTiming::allocate);
   ProgressCounter counter(progress, dst.texelCount());
   s.layout.visit([&](const auto& sm) {
     dst.visit([&](const auto& dm) {

@@ -44,8 +44,9 @@ EnvMap withGuard(const EnvMap& map, int guard);
 // this delta models what the source holds, with no upsampling beyond its detail.
 double defaultDelta(const EnvMap& src);
 
-// Where convert's time went, in seconds: the source's coarser copies (prepare), the output image
-// (allocate: fresh pages, faulted in from all cores) and the resampling itself.
+// Where convert's time went, in seconds: the output image (allocate: fresh pages, faulted in
+// from all cores), the source's coarser copies (prepare: a latlong source's polar levels, kept in
+// the output's separable rows where it has them, which are filled last) and the resampling.
 struct ConvertTiming {
   double prepare = 0, allocate = 0, resample = 0;
   double total() const { return prepare + allocate + resample; }
