@@ -129,6 +129,32 @@ TEST(CliConvert, BadInputsFailWithOneLineNamingTheFileAndNoOutput) {
   EXPECT_EQ(readMapHeader(good).width, 64);
 }
 
+// The conversion benchmark on a small input: a row per layout, every run in the CSV, and the
+// line comparing the first layout with the target.
+TEST(CliBenchConvert, TimesEveryLayoutAndWritesEveryRun) {
+  const std::string in = test::tmpPath("bench-pano.exr"), csv = test::tmpPath("bench.csv");
+  writeImage(in, 128, 64, 3, OIIO::TypeDesc::FLOAT, gradient(128, 64, 3, 2.0f));
+  const CmdResult r = occ("bench-convert " + q(in) + " --size 256 --runs 2 --layouts cross,cube --csv " + q(csv));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("resampled to 256 x 128 float"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\ncross "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\ncube "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("target 50 Mtexels/s (cross): median whole conversion "), std::string::npos) << r.out;
+  std::ifstream f(csv);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(f, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[0], "layout,width,height,texels,run,allocate_s,prepare_s,resample_s,total_s");
+  EXPECT_EQ(lines[1].rfind("cross,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[4].rfind("cube,", 0), 0u) << lines[4];
+
+  const CmdResult bad = occ("bench-convert " + q(in) + " --layouts cross,hexagon");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("unknown layout 'hexagon'"), std::string::npos) << bad.err;
+  EXPECT_EQ(occ("bench-convert " + q(test::tmpPath("no-such.exr"))).status, 1);
+}
+
 TEST(CliConvert, UsageErrorsExitTwo) {
   EXPECT_EQ(occ("convert a.exr b.exr --delta 0.01 --width 100").status, 2);
 }
