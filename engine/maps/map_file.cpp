@@ -12,6 +12,8 @@
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfVersion.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -424,7 +426,7 @@ void writeMap(const EnvMap& map, const std::string& path) {
   initExrThreads();
   const bool half = map.meta.pixelType == PixelType::Half;
   Imf::Header header(w, h);
-  header.compression() = Imf::ZIP_COMPRESSION;
+  header.compression() = Imf::PIZ_COMPRESSION;
   const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
   for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(type));
   header.insert(kAttrLayout, Imf::StringAttribute(std::string(map.layout.name())));
@@ -438,9 +440,13 @@ void writeMap(const EnvMap& map, const std::string& path) {
   if (half) {
     // Clamped to half's range: the float -> half conversion would make Inf of a bright sun
     // (chooseMapPixelType picks float for such maps unless the user forces half).
+    // From every core: 130 M values of an 8192-wide map took 0.6 s in one thread.
     halves.resize(map.rgb.size());
-    for (std::size_t k = 0; k < map.rgb.size(); ++k)
-      halves[k] = Imath::half(std::clamp(map.rgb[k], -65504.0f, 65504.0f));
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, map.rgb.size(), std::size_t(1) << 16),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k != r.end(); ++k)
+                          halves[k] = Imath::half(std::clamp(map.rgb[k], -65504.0f, 65504.0f));
+                      });
   }
   writeFileAtomically(path, [&](const std::string& tmp) {
     try {

@@ -46,7 +46,7 @@ bool isOccMapFile(const std::string& path);
 // would exceed maxBytes. NaN/Inf texels are read as they are (see sanitizeTexels).
 EnvMap readMap(const std::string& path, std::int64_t maxBytes = kDefaultMaxMapBytes);
 
-// Writes map as OpenEXR (meta.pixelType picks half or float; ZIP compression) atomically:
+// Writes map as OpenEXR (meta.pixelType picks half or float; PIZ compression) atomically:
 // a temporary file beside `path`, then rename. Values beyond half's range are clamped to
 // +-65504 when writing half (chooseMapPixelType says when that would happen).
 void writeMap(const EnvMap& map, const std::string& path);
