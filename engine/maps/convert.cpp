@@ -406,9 +406,10 @@ std::pair<int, int> separableRows(const SM&, const DM& dm) {
 // and square roots). Within a tile the map destination pixel -> source pixel is smooth, except
 // across seams (a part's edge, latlong's wrap, a cube edge): so it is evaluated exactly at the
 // tile's corners and at five more points (the corners of its four quarters); where bilinear
-// interpolation of the corners is within kTolerance source texels the samples use it, elsewhere
-// the tile is split into its quarters (which reuse the points already mapped), down to single
-// texels whose samples are all mapped exactly.
+// interpolation of the corners is within kTolerance source texels the samples use it; else,
+// where the biquadratic through those nine points is within kTolerance at the quarters' centres
+// (four more points), that; elsewhere the tile is split into its quarters (which reuse the
+// points already mapped), down to single texels whose samples are all mapped exactly.
 //
 // Blocks where the mapping is separable (separableRows: the XZ cylinder of cross from a latlong)
 // need none of this: there the filter is a product of two 1-D filters with every sample mapped
@@ -540,6 +541,47 @@ class Resampler {
     return std::abs(a.x - b.x) * xScale <= kTolerance && std::abs(a.y - b.y) <= kTolerance;
   }
 
+  // The mapping over a tile, u, v in [0, 1]: bilinear in its corners, or biquadratic in a
+  // 3 x 3 grid of nodes (u at 0, um, 1; v at 0, vm, 1), the corners and the points the tile test
+  // maps anyway. Along u at a given v it is a polynomial a + b u + c u^2 (bilinear: c = 0).
+  struct Patch {
+    Vec2d node[3][3];  // [u][v]; a bilinear patch uses the corners [0|2][0|2]
+    double um = 0.5, vm = 0.5;
+    bool quadratic = false;
+
+    void row(double v, Vec2d& a, Vec2d& b, Vec2d& c) const {
+      if (!quadratic) {
+        const Vec2d q0 = node[0][0] + (node[0][2] - node[0][0]) * v, q2 = node[2][0] + (node[2][2] - node[2][0]) * v;
+        a = q0, b = q2 - q0, c = Vec2d(0.0);
+        return;
+      }
+      // Lagrange over the v nodes, then the u polynomial's coefficients from its three values.
+      const double l0 = (v - vm) * (v - 1) / vm, l1 = v * (v - 1) / (vm * (vm - 1)), l2 = v * (v - vm) / (1 - vm);
+      Vec2d q[3];
+      for (int k = 0; k < 3; ++k) q[k] = node[k][0] * l0 + node[k][1] * l1 + node[k][2] * l2;
+      a = q[0];
+      c = q[0] / um + q[1] / (um * (um - 1)) + q[2] / (1 - um);
+      b = q[2] - q[0] - c;
+    }
+    Vec2d at(double u, double v) const {
+      Vec2d a, b, c;
+      row(v, a, b, c);
+      return a + (b + c * u) * u;
+    }
+    Patch onLevel(double xScale) const {  // the mapping is linear in x: move it onto a level
+      Patch p = *this;
+      for (auto& col : p.node)
+        for (Vec2d& n : col) n.x *= xScale;
+      return p;
+    }
+  };
+
+  static Patch bilinearPatch(const Vec2d& p00, const Vec2d& p10, const Vec2d& p01, const Vec2d& p11) {
+    Patch p;
+    p.node[0][0] = p00, p.node[2][0] = p10, p.node[0][2] = p01, p.node[2][2] = p11;
+    return p;
+  }
+
   // The tile [i0, i0 + ni) x [j0, j0 + nj) with the mapping at its corners.
   void tile(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
     const int ha = (ni + 1) / 2, hb = (nj + 1) / 2;
@@ -558,7 +600,24 @@ class Resampler {
     const Vec2d pl = exact(i0, ym, p00), pr = exact(i0 + ni, ym, p00);
     smooth = smooth && close(pt, interp(u, 0), xs) && close(pb, interp(u, 1), xs) &&
              close(pl, interp(0, v), xs) && close(pr, interp(1, v), xs);
-    if (smooth) return interpolated(i0, j0, ni, nj, p00, p10, p01, p11);
+    if (smooth) {
+      interpolated(i0, j0, ni, nj, bilinearPatch(p00, p10, p01, p11));
+      return;
+    }
+    // Not bilinear: biquadratic through the nine points mapped, if it predicts the centres of
+    // the four quarters (four more points instead of the quarters' twenty).
+    if (ni >= 4 && nj >= 4) {
+      Patch q;
+      q.quadratic = true;
+      q.um = u, q.vm = v;
+      const Vec2d grid[3][3] = {{p00, pl, p01}, {pt, pc, pb}, {p10, pr, p11}};
+      std::copy(&grid[0][0], &grid[0][0] + 9, &q.node[0][0]);
+      bool fits = true;
+      for (const double s : {0.5 * u, 0.5 * (1 + u)})
+        for (const double t : {0.5 * v, 0.5 * (1 + v)})
+          fits = fits && close(exact(i0 + s * ni, j0 + t * nj, p00), q.at(s, t), xs);
+      if (fits && interpolated(i0, j0, ni, nj, q)) return;
+    }
     if (ni == 1 && nj == 1) return exactTexel(i0, j0);
     // pl, pr are corners of the halves when only j is split, pt, pb when only i is.
     if (ni == 1) {  // split along j only
@@ -589,8 +648,11 @@ class Resampler {
     return l;
   }
 
-  void interpolated(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
-    // p(u, v) = A + B u + C v + D u v over the tile, u, v in [0, 1], in level-0 pixels.
+  // The tile's texels from the patch (in level-0 pixels). A biquadratic patch is taken only
+  // in the common case (2 x 2 taps, inside the level): false, nothing written, otherwise.
+  bool interpolated(int i0, int j0, int ni, int nj, const Patch& patch) {
+    const Vec2d &p00 = patch.node[0][0], &p10 = patch.node[2][0], &p01 = patch.node[0][2], &p11 = patch.node[2][2];
+    // The bilinear part, p(u, v) = A + B u + C v + D u v over the tile, gives the footprint.
     Vec2d A = p00, B = p10 - p00, C = p01 - p00, D = p11 - p10 - p01 + p00;
     const SourceLevel& lv = levels_[std::size_t(tileLevel(ni, nj, p00, p10, p01, p11))];
     A.x *= lv.xScale;  // the mapping is linear in x: move it onto the level
@@ -605,7 +667,8 @@ class Resampler {
     const int ki = samplesFor(extU), kj = samplesFor(extV);
     const float du = 1.0f / float(ki * ni), dv = 1.0f / float(kj * nj);
     const float norm = 1.0f / float(ki * kj);
-    if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, A, B, C, D)) return;
+    if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, patch.onLevel(lv.xScale))) return true;
+    if (patch.quadratic) return false;
     if (ki == 2 && kj == 2) {  // the common case (texels about the source's size): 4 taps at once
       const __m128 da = _mm_setr_ps(0.5f, 1.5f, 0.5f, 1.5f), db = _mm_setr_ps(0.5f, 0.5f, 1.5f, 1.5f);
       for (int j = j0; j < j0 + nj; ++j) {
@@ -622,7 +685,7 @@ class Resampler {
           store3(o, _mm_mul_ps(tap4(lv, x, y), _mm_set1_ps(norm)));
         }
       }
-      return;
+      return true;
     }
     for (int j = j0; j < j0 + nj; ++j) {
       float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
@@ -641,48 +704,55 @@ class Resampler {
         store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
       }
     }
+    return true;
   }
 
-  // The common case of `interpolated` (2 x 2 taps a texel, mapping p(u, v) = A + B u + C v +
-  // D u v on the level lv) where every tap lies well inside the rows and columns the level
-  // stores: the samples of a bilinear patch lie within its corners' bounding box, so a box
-  // check of the corners replaces the per-tap wrap, clamp and border tests, and tap offsets are
-  // counted from the box's first row. Returns false (nothing written) otherwise.
-  bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Vec2d& A,
-                          const Vec2d& B, const Vec2d& C, const Vec2d& D) {
-    const Vec2d q[4] = {A, A + B, A + C, A + B + C + D};
-    double x0 = q[0].x, x1 = q[0].x, y0 = q[0].y, y1 = q[0].y;
-    for (const Vec2d& p : q) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  // The common case of `interpolated` (2 x 2 taps a texel, the patch on the level lv) where
+  // every tap lies well inside the rows and columns the level stores: the samples of a bilinear
+  // patch lie within its corners' bounding box (of a biquadratic one, within a texel of its
+  // nodes' box, which the tile test has checked against the exact mapping), so a box check
+  // replaces the per-tap wrap, clamp and border tests, and tap offsets are counted from the
+  // box's first row. Returns false (nothing written) otherwise.
+  bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa) {
+    double x0 = pa.node[0][0].x, x1 = x0, y0 = pa.node[0][0].y, y1 = y0;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        if (!pa.quadratic && (a == 1 || b == 1)) continue;
+        const Vec2d& p = pa.node[a][b];
+        x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+      }
     // Tap cells [floor(c - 0.5), +1]; the 4-float load of a cell's right texel reads one float
     // of the texel after it, so x stays 2 texels from the right border. The margin covers the
-    // float rounding of the interpolation.
-    constexpr double m = 0.01;
+    // float rounding of the interpolation (and a biquadratic patch's bulge).
+    const double m = pa.quadratic ? 1.0 : 0.01;
     if (!(x0 >= 0.5 + m && x1 < lv.w - 2.5 - m && y0 >= 0.5 + m && y1 < lv.h - 1.5 - m)) return false;
-    const int r0 = int(y0 - 0.5), r1 = int(y1 - 0.5) + 1;
+    const int r0 = int(y0 - 0.5 - m), r1 = int(y1 - 0.5 + m) + 1;
     if (!lv.holdsRows(r0, r1)) return false;
     // Offsets within the box are computed in float: exact below 2^24.
     const double span = double(r1 - r0 + 1) * double(lv.stride);
     if (span >= double(1 << 24)) return false;
     const float* base = lv.row(r0);  // rows r0 .. r1 follow each other (one cap, or all)
     const float stride = float(lv.stride);
-    const __m128 da = _mm_setr_ps(0.25f, 0.75f, 0.25f, 0.75f), db = _mm_setr_ps(0.25f, 0.25f, 0.75f, 0.75f);
-    const float du = 1.0f / float(ni), dv = 1.0f / float(nj);
+    const __m128 da = _mm_setr_ps(0.25f, 0.75f, 0.25f, 0.75f);
+    const float du = 1.0f / float(ni);
     // Relative to the box's first row, texel centres at integers (the -0.5 of a tap folded in).
-    const float ax = float(A.x - 0.5), ay = float(A.y - 0.5 - r0);
-    const float bx = float(B.x), by = float(B.y), cx = float(C.x), cy = float(C.y);
-    const float dx = float(D.x), dy = float(D.y);
+    const Vec2d shift(-0.5, -0.5 - r0);
     const __m128 quarter = _mm_set1_ps(0.25f), one = _mm_set1_ps(1.0f);
     for (int j = j0; j < j0 + nj; ++j) {
       float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
-      const __m128 v = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(j - j0)), db), _mm_set1_ps(dv));
-      const __m128 baseX = _mm_add_ps(_mm_set1_ps(ax), _mm_mul_ps(_mm_set1_ps(cx), v));
-      const __m128 baseY = _mm_add_ps(_mm_set1_ps(ay), _mm_mul_ps(_mm_set1_ps(cy), v));
-      const __m128 slopeX = _mm_add_ps(_mm_set1_ps(bx), _mm_mul_ps(_mm_set1_ps(dx), v));
-      const __m128 slopeY = _mm_add_ps(_mm_set1_ps(by), _mm_mul_ps(_mm_set1_ps(dy), v));
+      // The two sample rows of this texel row: lanes 0, 1 the upper, 2, 3 the lower.
+      Vec2d a0, b0, c0, a1, b1, c1;
+      pa.row((j - j0 + 0.25) / nj, a0, b0, c0);
+      pa.row((j - j0 + 0.75) / nj, a1, b1, c1);
+      a0 += shift, a1 += shift;
+      auto lanes = [](double p, double q) { return _mm_setr_ps(float(p), float(p), float(q), float(q)); };
+      const __m128 baseX = lanes(a0.x, a1.x), baseY = lanes(a0.y, a1.y);
+      const __m128 slopeX = lanes(b0.x, b1.x), slopeY = lanes(b0.y, b1.y);
+      const __m128 curvX = lanes(c0.x, c1.x), curvY = lanes(c0.y, c1.y);
       for (int i = 0; i < ni; ++i, o += 3) {
         const __m128 u = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(i)), da), _mm_set1_ps(du));
-        const __m128 x = _mm_add_ps(baseX, _mm_mul_ps(slopeX, u));
-        const __m128 y = _mm_add_ps(baseY, _mm_mul_ps(slopeY, u));
+        const __m128 x = _mm_add_ps(baseX, _mm_mul_ps(_mm_add_ps(slopeX, _mm_mul_ps(curvX, u)), u));
+        const __m128 y = _mm_add_ps(baseY, _mm_mul_ps(_mm_add_ps(slopeY, _mm_mul_ps(curvY, u)), u));
         // Non-negative: truncation is the floor.
         const __m128 fxi = _mm_cvtepi32_ps(_mm_cvttps_epi32(x)), fyi = _mm_cvtepi32_ps(_mm_cvttps_epi32(y));
         const __m128 fx = _mm_sub_ps(x, fxi), fy = _mm_mul_ps(_mm_sub_ps(y, fyi), quarter);

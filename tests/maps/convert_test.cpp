@@ -119,19 +119,40 @@ TEST(Convert, NoSeamInBilinearLookups) {
   }
 }
 
+// The resampler's filter by its definition, with every sample mapped exactly: 2 x 2 bilinear
+// taps (wrapped over the seam and the poles) at the quarter points of texel (i, j) of dst, the
+// taps of a latlong source without guard band, for texels at most twice the source's size.
+Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j) {
+  const int W = src.width(), H = src.height();
+  auto texel = [&](int x, int y) {
+    if (y < 0) y = -1 - y, x += W / 2;
+    if (y >= H) y = 2 * H - 1 - y, x += W / 2;
+    const float* t = src.texel(((x % W) + W) % W, y);
+    return Vec3d(t[0], t[1], t[2]);
+  };
+  Vec3d ref(0.0);
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 2; ++a) {
+      const Vec2d p = src.layout.toPixel(dst.direction(i + 0.25 + 0.5 * a, j + 0.25 + 0.5 * b));
+      const double x = p.x - 0.5, y = p.y - 0.5;
+      const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+      const double fx = x - x0, fy = y - y0;
+      ref += 0.25 * ((1 - fx) * (1 - fy) * texel(x0, y0) + fx * (1 - fy) * texel(x0 + 1, y0) +
+                     (1 - fx) * fy * texel(x0, y0 + 1) + fx * fy * texel(x0 + 1, y0 + 1));
+    }
+  return ref;
+}
+
+Vec3d texelOf(const EnvMap& m, int i, int j) {
+  const float* t = m.texel(i, j);
+  return Vec3d(t[0], t[1], t[2]);
+}
+
 // Where the mapping from a latlong source is separable (the XZ block of cross and cross-ea, a
 // latlong destination between its poles) the resampler filters in two 1-D passes. Its result
-// must be the filter's definition with every sample mapped exactly: 2 x 2 bilinear taps (wrapped
-// over the seam and the poles) at the quarter points of each texel, for texels at most twice the
-// source's size.
+// must be the filter's definition with every sample mapped exactly.
 TEST(Convert, SeparableBlocksAreTheFilterWithEverySampleMappedExactly) {
   const EnvMap src = latlong(test::detailed(3 * kTwoPi / kW));
-  const int W = src.width(), H = src.height();
-  auto texel = [&](int i, int j) {
-    if (j < 0) j = -1 - j, i += W / 2;
-    if (j >= H) j = 2 * H - 1 - j, i += W / 2;
-    return src.texel(((i % W) + W) % W, j);
-  };
   struct Case {
     Layout dst;
     int rows0, rows1;  // the separable rows
@@ -146,21 +167,38 @@ TEST(Convert, SeparableBlocksAreTheFilterWithEverySampleMappedExactly) {
     double worst = 0;
     for (int j = c.rows0; j < c.rows1; ++j)
       for (int i = 0; i < c.dst.width(); ++i) {
-        double ref[3] = {0, 0, 0};
-        for (int b = 0; b < 2; ++b)
-          for (int a = 0; a < 2; ++a) {
-            const Vec2d p = src.layout.toPixel(c.dst.direction(i + 0.25 + 0.5 * a, j + 0.25 + 0.5 * b));
-            const double x = p.x - 0.5, y = p.y - 0.5;
-            const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-            const double fx = x - x0, fy = y - y0;
-            for (int ch = 0; ch < 3; ++ch)
-              ref[ch] += 0.25 * ((1 - fx) * (1 - fy) * texel(x0, y0)[ch] + fx * (1 - fy) * texel(x0 + 1, y0)[ch] +
-                                 (1 - fx) * fy * texel(x0, y0 + 1)[ch] + fx * fy * texel(x0 + 1, y0 + 1)[ch]);
-          }
-        for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, std::abs(out.texel(i, j)[ch] - ref[ch]));
+        const Vec3d d = texelOf(out, i, j) - exactFilter(src, c.dst, i, j);
+        worst = std::max({worst, std::abs(d.x), std::abs(d.y), std::abs(d.z)});
       }
     // float weights and sums against double: a few ulps of values about 1.
     EXPECT_LT(worst, 2e-5) << c.dst.name() << " " << c.dst.width() << " x " << c.dst.height();
+  }
+}
+
+// Elsewhere the tiles interpolate the mapping (bilinearly or biquadratically) wherever that is
+// within kTolerance = 0.02 source texels of the exact one at the points checked: the result
+// differs from the filter's definition by no more than such a shift of the samples makes. The
+// waves here are 3 source texels long, amplitude 0.3 each: slope at most 3 * 0.3 * 2 pi / 3 =
+// 1.9 per texel, so 0.02 texels in x and y move a value by at most 0.053. Checked away from the
+// poles, where the definition above (level 0, 2 x 2 taps) is the filter used, on the used texels
+// (clover's unused corners have a kink along the diagonal, where texels are filtered exactly with
+// a sample count of their own).
+TEST(Convert, TilesAreTheFilterWithinTheMappingTolerance) {
+  const EnvMap src = latlong(test::detailed(3 * kTwoPi / kW));
+  for (LayoutKind k : {LayoutKind::Cross, LayoutKind::Clover, LayoutKind::Octahedral, LayoutKind::Cube}) {
+    const Layout dst = Layout::fromDelta(k, kTwoPi / kW);
+    const EnvMap out = convert(src, dst);
+    double worst = 0;
+    int checked = 0;
+    for (int j = k == LayoutKind::Cross ? dst.height() / 2 : 0; j < dst.height(); ++j)
+      for (int i = 0; i < dst.width(); ++i) {
+        if (!dst.used(i, j) || std::abs(toLatLong(dst.direction(i + 0.5, j + 0.5)).y) > 0.6) continue;
+        const Vec3d d = texelOf(out, i, j) - exactFilter(src, dst, i, j);
+        worst = std::max({worst, std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+        ++checked;
+      }
+    EXPECT_GT(checked, 10000) << layoutName(k);
+    EXPECT_LT(worst, 0.053) << layoutName(k);
   }
 }
 
