@@ -20,12 +20,37 @@ constexpr int kBarWidth = 40;
 ProgressBar::ProgressBar(std::string label) : ProgressBar(std::move(label), stderrIsTerminal()) {}
 
 ProgressBar::ProgressBar(std::string label, bool enabled)
-    : label_(std::move(label)), enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+    : label_(std::move(label)), enabled_(enabled), start_(std::chrono::steady_clock::now()) {
+  if (!enabled_) return;
+  std::fflush(stderr);
+  const int fd = ::dup(2);
+  if (fd >= 0 && !(out_ = ::fdopen(fd, "w"))) ::close(fd);
+}
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+  finish();
+  if (out_) std::fclose(out_);
+}
 
 occ::ProgressFn ProgressBar::fn() {
   return [this](double f) { update(f); };
+}
+
+occ::ProgressFn ProgressBar::stage(double from, double to) {
+  return [this, from, to](double f) { update(from + (to - from) * (std::isfinite(f) ? std::clamp(f, 0.0, 1.0) : 0.0)); };
+}
+
+void ProgressBar::print(const std::string& text) {
+  std::lock_guard lock(mutex_);
+  std::FILE* o = out_ ? out_ : stderr;
+  const bool redraw = drawn_ && !finished_;
+  if (redraw) {
+    std::fputs("\r\x1b[K", o);
+    std::fflush(o);
+  }
+  std::fputs(text.c_str(), stdout);
+  std::fflush(stdout);
+  if (redraw) draw(last_);
 }
 
 void ProgressBar::update(double fraction) {
@@ -36,7 +61,8 @@ void ProgressBar::update(double fraction) {
   if (now - start_ < kQuietFor) return;
   if (drawn_ && now - lastDraw_ < kRedrawEvery) return;
   lastDraw_ = now;
-  draw(std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0);
+  last_ = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+  draw(last_);
 }
 
 void ProgressBar::finish() {
@@ -45,8 +71,9 @@ void ProgressBar::finish() {
   finished_ = true;
   if (!drawn_) return;
   draw(1.0);
-  std::fputc('\n', stderr);
-  std::fflush(stderr);
+  std::FILE* o = out_ ? out_ : stderr;
+  std::fputc('\n', o);
+  std::fflush(o);
 }
 
 void ProgressBar::draw(double f) {
@@ -55,9 +82,10 @@ void ProgressBar::draw(double f) {
   std::string bar(std::size_t(filled), '#');
   bar.append(std::size_t(kBarWidth - filled), '.');
   // \r and erase-to-end-of-line: redraw in place.
-  std::fprintf(stderr, "\r%s [%s] %3d%% %5.1fs\x1b[K", label_.c_str(), bar.c_str(),
-               int(std::lround(f * 100.0)), elapsed);
-  std::fflush(stderr);
+  std::FILE* o = out_ ? out_ : stderr;
+  std::fprintf(o, "\r%s [%s] %3d%% %5.1fs\x1b[K", label_.c_str(), bar.c_str(), int(std::lround(f * 100.0)),
+               elapsed);
+  std::fflush(o);
   drawn_ = true;
 }
 

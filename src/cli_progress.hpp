@@ -10,6 +10,7 @@
 #include "engine/maps/env_map.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <string>
 
@@ -29,6 +30,11 @@ class ProgressBar {
   void update(double fraction);
   // The callback to hand to the engine. Valid while this ProgressBar lives.
   occ::ProgressFn fn();
+  // The same for one stage of a longer job: its fraction f is drawn as from + (to - from) f.
+  occ::ProgressFn stage(double from, double to);
+  // Prints `text` on stdout without breaking the bar: the bar's line is cleared first and drawn
+  // again after (when both are the terminal).
+  void print(const std::string& text);
   // Draws 100 % and ends the line if anything was drawn; later updates are ignored.
   void finish();
   // True once something was drawn (for tests and for callers that print after the bar).
@@ -39,6 +45,10 @@ class ProgressBar {
 
   std::string label_;
   bool enabled_;
+  // The bar's own stream on the terminal stderr was at construction (a duplicate of descriptor
+  // 2), so that it still draws while QuietStderr silences the libraries.
+  std::FILE* out_ = nullptr;
+  double last_ = 0;
   bool drawn_ = false;
   bool finished_ = false;
   std::chrono::steady_clock::time_point start_, lastDraw_;

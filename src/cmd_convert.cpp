@@ -90,19 +90,27 @@ int run(const Options& o) {
   if (o.hfov > 0) popt.hfovDeg = o.hfov;
   if (o.vfov > 0) popt.vfovDeg = o.vfov;
   popt.maxBytes = budget;
+  // One bar for the whole command (reading, converting, writing: about 35 / 25 / 40 % of the
+  // time for a large panorama); lines printed on the way leave it intact.
+  occ::cli::ProgressBar bar("convert");
+  auto say = [&bar](const char* format, auto... args) {
+    char line[1024];
+    std::snprintf(line, sizeof line, format, args...);
+    bar.print(line);
+  };
   occ::EnvMap src;
   {
     const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
-    src = occ::loadPanoramaOrMap(o.in, popt);
+    src = occ::loadPanoramaOrMap(o.in, popt, bar.stage(0.0, 0.35));
   }
 
   const auto counts = occ::sanitizeTexels(
       src, o.negatives == "clamp" ? occ::NegativePolicy::Clamp : occ::NegativePolicy::Keep);
   if (counts.any())
-    std::printf("%s: %lld NaN texels set to 0, %lld Inf texels set to the largest finite value, "
-                "%lld negative texels %s\n",
-                o.in.c_str(), (long long)counts.nan, (long long)counts.inf, (long long)counts.negative,
-                o.negatives == "clamp" ? "clamped to 0" : "kept");
+    say("%s: %lld NaN texels set to 0, %lld Inf texels set to the largest finite value, "
+        "%lld negative texels %s\n",
+        o.in.c_str(), (long long)counts.nan, (long long)counts.inf, (long long)counts.negative,
+        o.negatives == "clamp" ? "clamped to 0" : "kept");
 
   const double delta = o.width > 0 ? occ::kTwoPi / o.width : o.delta > 0 ? o.delta : occ::defaultDelta(src);
   occ::Layout dst;
@@ -119,10 +127,7 @@ int run(const Options& o) {
   const auto t0 = std::chrono::steady_clock::now();
   occ::EnvMap out;
   occ::ConvertTiming timing;
-  {
-    occ::cli::ProgressBar bar("convert");
-    out = occ::convert(src, dst, bar.fn(), &timing);
-  }
+  out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::string why;
@@ -138,14 +143,15 @@ int run(const Options& o) {
       if (choice.type == occ::PixelType::Float) why += " (" + choice.reason.substr(7) + "; values beyond 65504 are clamped)";
     }
   }
-  std::printf("pixel type %s\n", why.c_str());
+  say("pixel type %s\n", why.c_str());
 
   const std::string inName = std::filesystem::path(o.in).filename().string();
   out.meta.source = src.meta.source.empty() || src.meta.source == inName
                         ? inName
                         : inName + " (from " + src.meta.source + ")";
   out.meta.createdBy = "occ convert";
-  occ::writeMap(out, o.out);
+  occ::writeMap(out, o.out, bar.stage(0.6, 1.0));
+  bar.finish();
 
   std::printf("wrote %s: %s, %d x %d texels, delta %.6g rad, guard %d\n", o.out.c_str(),
               std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(), dst.guard());

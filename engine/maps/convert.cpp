@@ -979,7 +979,19 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
 
 // ---- Input ------------------------------------------------------------------------------------
 
-EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt) {
+// OpenImageIO's progress callback, forwarded to a ProgressFn from the thread that started the
+// read only (ProgressFn's contract); never asks to abort.
+struct ReadProgress {
+  const ProgressFn* fn;
+  std::thread::id caller;
+  static bool call(void* self, float done) {
+    const auto* p = static_cast<const ReadProgress*>(self);
+    if (*p->fn && std::this_thread::get_id() == p->caller) (*p->fn)(std::clamp(double(done), 0.0, 1.0));
+    return false;
+  }
+};
+
+EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt, const ProgressFn& progress) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw MapError(path + ": no such file");
@@ -989,7 +1001,7 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt) {
   const bool partial = opt.hfovDeg || opt.vfovDeg;
   if (isOccMapFile(path)) {
     if (partial) throw MapError(path + ": an OCC map covers the whole sphere; --hfov/--vfov apply to panoramas only");
-    return readMap(path, opt.maxBytes);
+    return readMap(path, opt.maxBytes, progress);
   }
 
   auto in = OIIO::ImageInput::open(path);
@@ -1022,7 +1034,9 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt) {
   } catch (const std::bad_alloc&) {
     throw MapError(path + ": out of memory for a " + std::to_string(W) + " x " + std::to_string(H) + " image");
   }
-  if (!in->read_image(0, 0, 0, readCh, OIIO::TypeDesc::FLOAT, direct ? img.rgb.data() : pix.data()))
+  ReadProgress readProgress{&progress, std::this_thread::get_id()};
+  if (!in->read_image(0, 0, 0, readCh, OIIO::TypeDesc::FLOAT, direct ? img.rgb.data() : pix.data(),
+                      OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride, &ReadProgress::call, &readProgress))
     throw MapError(path + ": cannot read pixels (truncated or corrupt file): " + oneLine(in->geterror()));
   // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
   if (in->has_error()) throw MapError(path + ": truncated or corrupt file: " + oneLine(in->geterror()));

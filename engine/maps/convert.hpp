@@ -30,7 +30,9 @@ struct PanoramaOptions {
 // centred on forward, the rest black. meta.source is set to the file name.
 // Throws MapError (message starts with path) for unreadable, truncated or zero-size images,
 // a wrong aspect, or an image larger than options.maxBytes.
-EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& options = {});
+// Reports the fraction read from the calling thread.
+EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& options = {},
+                         const ProgressFn& progress = {});
 
 // ---- Resampling -----------------------------------------------------------------------------
 

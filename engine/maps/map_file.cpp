@@ -327,7 +327,11 @@ bool isOccMapFile(const std::string& path) {
   }
 }
 
-EnvMap readMap(const std::string& path, std::int64_t maxBytes) {
+// Rows per readPixels / writePixels call when progress is reported: several of the files' line
+// blocks (16 for ZIP, 32 for PIZ), so that OpenEXR's threads still have blocks to share.
+constexpr int kProgressRows = 256;
+
+EnvMap readMap(const std::string& path, std::int64_t maxBytes, const ProgressFn& progress) {
   const MapHeader header = readMapHeader(path);
   if (header.bytesInMemory > maxBytes)
     throw MapError(path + ": " + std::to_string(header.width) + " x " + std::to_string(header.height) +
@@ -355,7 +359,12 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes) {
       fb.insert(rgb ? names[c] : "Y", Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
     file.setFrameBuffer(fb);
     if (!file.isComplete()) throw MapError(path + ": truncated OpenEXR file (missing pixel data)");
-    file.readPixels(dw.min.y, dw.max.y);
+    const double rows = double(dw.max.y - dw.min.y + 1);
+    for (int y = dw.min.y; y <= dw.max.y; y += kProgressRows) {
+      const int last = std::min(dw.max.y, y + kProgressRows - 1);
+      file.readPixels(y, last);
+      if (progress) progress(double(last + 1 - dw.min.y) / rows);
+    }
   } catch (const MapError&) {
     throw;
   } catch (const std::bad_alloc&) {
@@ -417,7 +426,7 @@ void writeFileAtomically(const std::string& path,
   }
 }
 
-void writeMap(const EnvMap& map, const std::string& path) {
+void writeMap(const EnvMap& map, const std::string& path, const ProgressFn& progress) {
   const int w = map.width(), h = map.height();
   if (w <= 0 || h <= 0) throw MapError(path + ": cannot write a zero-size map");
   if (map.rgb.size() != std::size_t(w) * h * 3)
@@ -464,7 +473,12 @@ void writeMap(const EnvMap& map, const std::string& path) {
         }
       }
       file.setFrameBuffer(fb);
-      file.writePixels(h);
+      for (int done = 0; done < h;) {
+        const int n = std::min(kProgressRows, h - done);
+        file.writePixels(n);
+        done += n;
+        if (progress) progress(double(done) / double(h));
+      }
     } catch (const std::exception& e) {
       throw MapError(path + ": cannot write: " + what(e));
     }

@@ -43,13 +43,16 @@ MapHeader readMapHeader(const std::string& path);
 bool isOccMapFile(const std::string& path);
 
 // Reads a whole map of any layout. Refuses (before allocating) images whose float RGB form
-// would exceed maxBytes. NaN/Inf texels are read as they are (see sanitizeTexels).
-EnvMap readMap(const std::string& path, std::int64_t maxBytes = kDefaultMaxMapBytes);
+// would exceed maxBytes. NaN/Inf texels are read as they are (see sanitizeTexels). Reports the
+// fraction read (in bands of rows) from the calling thread.
+EnvMap readMap(const std::string& path, std::int64_t maxBytes = kDefaultMaxMapBytes,
+               const ProgressFn& progress = {});
 
 // Writes map as OpenEXR (meta.pixelType picks half or float; PIZ compression) atomically:
 // a temporary file beside `path`, then rename. Values beyond half's range are clamped to
-// +-65504 when writing half (chooseMapPixelType says when that would happen).
-void writeMap(const EnvMap& map, const std::string& path);
+// +-65504 when writing half (chooseMapPixelType says when that would happen). Reports the
+// fraction written (in bands of rows) from the calling thread.
+void writeMap(const EnvMap& map, const std::string& path, const ProgressFn& progress = {});
 
 // The atomic-write helper every writer uses: calls write(tmpPath) with a fresh temporary path in
 // path's directory, then renames it to path. On any exception the temporary file is removed and

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 namespace occ {
 namespace {
@@ -46,6 +47,30 @@ TEST(MapFile, EveryLayoutRoundTripsInFloatExactly) {
     EXPECT_EQ(r.meta.source, m.meta.source);
     EXPECT_EQ(r.meta.createdBy, "occ test");
     EXPECT_EQ(r.meta.formatVersion, kMapFormatVersion);
+  }
+}
+
+// Reading and writing report their progress in bands of rows: from the calling thread, never
+// decreasing, ending at 1 (the first band already past 0 for a map of several bands).
+TEST(MapFile, ReadAndWriteReportProgressFromTheCallingThreadEndingAtOne) {
+  const EnvMap m = test::fill(Layout::fromWidth(LayoutKind::Cross, 1024, 4), test::smooth);  // 1032 x 668
+  ASSERT_GT(m.height(), 2 * 256);
+  const std::string path = test::tmpPath("progress.exr");
+  const auto caller = std::this_thread::get_id();
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> seen;
+    bool otherThread = false;
+    const ProgressFn record = [&](double f) {
+      otherThread |= std::this_thread::get_id() != caller;
+      seen.push_back(f);
+    };
+    if (pass == 0) writeMap(m, path, record);
+    else EXPECT_EQ(readMap(path, kDefaultMaxMapBytes, record).rgb.size(), m.rgb.size());
+    ASSERT_GE(seen.size(), 3u) << (pass ? "read" : "write");
+    EXPECT_FALSE(otherThread);
+    EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+    EXPECT_GT(seen.front(), 0.0);
+    for (std::size_t k = 1; k < seen.size(); ++k) EXPECT_GE(seen[k], seen[k - 1]);
   }
 }
 
