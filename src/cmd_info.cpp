@@ -2,6 +2,7 @@
 // luminance statistics and NaN/Inf/negative counts), as text or JSON.
 #include "engine/maps/convert.hpp"
 #include "src/cli.hpp"
+#include "src/cli_progress.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -49,8 +50,13 @@ std::string jsonNumber(double v) {
 int run(const std::string& path, bool json) {
   occ::cli::requireReadableFile(path);
   const occ::MapHeader header = occ::readMapHeader(path);
-  const occ::EnvMap map = occ::readMap(path);
-  const occ::MapStats s = occ::mapStats(map);
+  occ::EnvMap map;
+  occ::MapStats s;
+  {
+    occ::cli::ProgressBar bar("info");  // a large map takes seconds to read
+    map = occ::readMap(path, occ::kDefaultMaxMapBytes, bar.stage(0.0, 0.45));  // then the statistics
+    s = occ::mapStats(map);
+  }
   const occ::Layout& l = map.layout;
   const char* type = map.meta.pixelType == occ::PixelType::Half ? "half" : "float";
   const std::int64_t fileBytes = l.texelCount() * 3 * (map.meta.pixelType == occ::PixelType::Half ? 2 : 4);

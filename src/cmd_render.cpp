@@ -5,6 +5,7 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/tour.hpp"
 #include "src/cli.hpp"
+#include "src/cli_progress.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -143,7 +144,11 @@ int run(const Args& args) {
   opt.fastMath = a.fast;
   opt.threads = a.threads;
 
-  auto map = occ::RenderMap::prepare(occ::readMap(a.map));
+  std::shared_ptr<const occ::RenderMap> map;
+  {
+    occ::cli::ProgressBar bar("reading");  // a large map takes seconds
+    map = occ::RenderMap::prepare(occ::readMap(a.map, occ::kDefaultMaxMapBytes, bar.fn()));
+  }
   occ::Frame frame;
   frame.width = w, frame.height = h;
   occ::renderFrame(*map, cam, opt, frame);  // also the warm-up of --report
