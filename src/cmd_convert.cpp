@@ -94,8 +94,8 @@ int run(const Options& o) {
   // time for a large panorama); lines printed on the way leave it intact.
   occ::cli::ProgressBar bar("convert");
   auto say = [&bar](const char* format, auto... args) {
-    char line[1024];
-    std::snprintf(line, sizeof line, format, args...);
+    std::string line(std::size_t(std::max(0, std::snprintf(nullptr, 0, format, args...))), '\0');
+    std::snprintf(line.data(), line.size() + 1, format, args...);
     bar.print(line);
   };
   occ::EnvMap src;
