@@ -5,6 +5,7 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/scene/scene.hpp"
 #include "src/cli.hpp"
+#include "src/median.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -58,11 +59,7 @@ occ::cli::Register reg{
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using occ::cli::median;
 
 // Median ms of `frames` calls of f after one warm-up.
 template <class F>

@@ -4,6 +4,7 @@
 // (allocate the output, prepare the source's polar levels, resample).
 #include "engine/maps/convert.hpp"
 #include "src/cli.hpp"
+#include "src/median.hpp"
 
 #include <tbb/global_control.h>
 
@@ -60,11 +61,7 @@ occ::cli::Register reg{
        return [a] { return run(*a); };
      }}};
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using occ::cli::median;
 
 int run(const Args& a) {
   using occ::cli::Failure;

@@ -5,7 +5,6 @@
 #include "src/cli_progress.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -124,11 +123,10 @@ int run(const Options& o) {
     throw Failure(o.out + ": a " + std::to_string(dst.width()) + " x " + std::to_string(dst.height()) +
                   " map needs " + std::to_string(outBytes >> 20) + " MiB, more than --max-memory");
 
-  const auto t0 = std::chrono::steady_clock::now();
   occ::EnvMap out;
   occ::ConvertTiming timing;
   out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = timing.total();
 
   std::string why;
   if (o.pixelType == "auto") {

@@ -5,6 +5,7 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/tour.hpp"
 #include "src/cli.hpp"
+#include "src/median.hpp"
 #include "src/cli_progress.hpp"
 
 #include <algorithm>
@@ -163,17 +164,14 @@ int run(const Args& args) {
       const auto t1 = std::chrono::steady_clock::now();
       ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
-    std::vector<double> s = ms;
-    std::sort(s.begin(), s.end());
-    const double median = s.size() % 2 ? s[s.size() / 2]
-                                        : 0.5 * (s[s.size() / 2 - 1] + s[s.size() / 2]);
+    const double median = occ::cli::median(ms);
     const double mpix = double(w) * h / 1e6 / (median / 1e3);
     std::printf(
         "{\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f, \"mpix_per_s\": %.2f, "
         "\"frames\": %d, \"width\": %d, \"height\": %d, \"layout\": \"%s\", \"delta\": %.9g, "
         "\"sampling\": \"%s\", \"dup\": %s, \"ss\": %d, \"mipmap\": %s, \"mip_level\": %d, "
         "\"fast_math\": %s, \"threads\": %d}\n",
-        median, s.front(), s.back(), mpix, n, w, h, std::string(map->layout().name()).c_str(),
+        median, *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()), mpix, n, w, h, std::string(map->layout().name()).c_str(),
         map->layout().delta(), std::string(occ::samplingName(opt.sampling)).c_str(),
         opt.pixelDuplication ? "true" : "false", opt.supersamples, opt.mipmap ? "true" : "false",
         occ::mipLevelFor(*map, cam, opt, w, h), opt.fastMath ? "true" : "false",

@@ -205,45 +205,24 @@ inline void texels2x2(const SourceLevel& s, int i, int j, __m128 t[4]) {
   }
 }
 
-// The sum of bilinear taps at (x[k], y[k]), k < n (lanes beyond n are ignored): the coordinate
-// arithmetic of the four lanes is done at once, the texel loads per lane.
-inline __m128 bilinearTaps(const SourceLevel& s, __m128 x, __m128 y, int n) {
-  x = _mm_sub_ps(x, _mm_set1_ps(0.5f));
-  y = _mm_sub_ps(y, _mm_set1_ps(0.5f));
+// One bilinear tap at continuous pixel coordinates (texel centres at +0.5), in SSE lanes (the
+// clamps above are what make NaN harmless).
+inline __m128 tap(const SourceLevel& s, float px, float py) {
+  __m128 x = _mm_set1_ps(px - 0.5f), y = _mm_set1_ps(py - 0.5f);
   clampCoords(s, x, y);
   // floor with SSE2: truncate, then step down where that rounded up (negative fractions).
   __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
   ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
   iy = _mm_add_epi32(iy, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(iy), y)));
-  const __m128 fx = _mm_sub_ps(x, _mm_cvtepi32_ps(ix)), fy = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
-  const __m128 one = _mm_set1_ps(1.0f), gx = _mm_sub_ps(one, fx), gy = _mm_sub_ps(one, fy);
-  alignas(16) float w00[4], w10[4], w01[4], w11[4];
-  alignas(16) std::int32_t cx[4], cy[4];
-  _mm_store_ps(w00, _mm_mul_ps(gx, gy));
-  _mm_store_ps(w10, _mm_mul_ps(fx, gy));
-  _mm_store_ps(w01, _mm_mul_ps(gx, fy));
-  _mm_store_ps(w11, _mm_mul_ps(fx, fy));
-  _mm_store_si128(reinterpret_cast<__m128i*>(cx), ix);
-  _mm_store_si128(reinterpret_cast<__m128i*>(cy), iy);
-  __m128 acc = _mm_setzero_ps();
-  for (int k = 0; k < n; ++k) {
-    __m128 t[4];
-    texels2x2(s, cx[k], cy[k], t);
-    acc = madd(t[0], w00[k], acc);
-    acc = madd(t[1], w10[k], acc);
-    acc = madd(t[2], w01[k], acc);
-    acc = madd(t[3], w11[k], acc);
-  }
-  return acc;
+  const float fx = _mm_cvtss_f32(_mm_sub_ps(x, _mm_cvtepi32_ps(ix)));
+  const float fy = _mm_cvtss_f32(_mm_sub_ps(y, _mm_cvtepi32_ps(iy)));
+  __m128 t[4];
+  texels2x2(s, _mm_cvtsi128_si32(ix), _mm_cvtsi128_si32(iy), t);
+  __m128 acc = _mm_mul_ps(t[0], _mm_set1_ps((1 - fx) * (1 - fy)));
+  acc = madd(t[1], fx * (1 - fy), acc);
+  acc = madd(t[2], (1 - fx) * fy, acc);
+  return madd(t[3], fx * fy, acc);
 }
-
-// One bilinear tap at continuous pixel coordinates (texel centres at +0.5).
-inline __m128 tap(const SourceLevel& s, float x, float y) {
-  return bilinearTaps(s, _mm_set1_ps(x), _mm_set1_ps(y), 1);
-}
-
-// The sum of four bilinear taps at (x[k], y[k]).
-inline __m128 tap4(const SourceLevel& s, __m128 x, __m128 y) { return bilinearTaps(s, x, y, 4); }
 
 // The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
 // the one below (while that count is even and at least 32) and keeps the rows of the polar caps
@@ -315,6 +294,11 @@ constexpr double kTolerance = 0.02;  // source texels: largest error of the inte
 constexpr int kMaxSamples = 16;      // per axis and texel, where the source is much finer
 constexpr int kMaxSamplesExact = 8;
 
+// p moved by whole periods to within half a period of ref (no change without a period).
+inline double unwrapNear(double p, double ref, double period) {
+  return period > 0 ? p + period * std::round((ref - p) / period) : p;
+}
+
 int samplesFor(double sourceTexels) {
   // At most a source texel apart (the bilinear weights of taps a texel apart sum to one), and
   // at least 2; the small slack keeps an exact 2.0 at 2 samples.
@@ -342,11 +326,7 @@ template <class Pos>
 Filter1D filter1D(int count, double period, const Pos& pos, double lo, double hi) {
   Filter1D f;
   f.taps.resize(std::size_t(count));
-  auto near = [&](double t, double ref) {
-    double p = pos(t);
-    if (period > 0) p += period * std::round((ref - p) / period);
-    return p;
-  };
+  auto near = [&](double t, double ref) { return unwrapNear(pos(t), ref, period); };
   double e0 = pos(0.0);
   std::array<double, kMaxSamples> t{};
   for (int i = 0; i < count; ++i) {
@@ -517,10 +497,7 @@ class Resampler {
   // `near`: the mapping is smooth across latlong's seam up to that jump of W texels, so tiles
   // across the seam interpolate like any other (their taps wrap, SourceLevel::texel).
   Vec2d exact(double x, double y, const Vec2d& near) const { return unwrap(exact(x, y), near); }
-  Vec2d unwrap(Vec2d p, const Vec2d& near) const {
-    if (period_ > 0) p.x += period_ * std::round((near.x - p.x) / period_);
-    return p;
-  }
+  Vec2d unwrap(Vec2d p, const Vec2d& near) const { return {unwrapNear(p.x, near.x, period_), p.y}; }
 
   // The level a tile's texels sample (levelFor of their footprint, from the corners).
   int tileLevel(int ni, int nj, const Vec2d& p00, const Vec2d& p10, const Vec2d& p01,
@@ -651,54 +628,29 @@ class Resampler {
   // The tile's texels from the patch (in level-0 pixels). A biquadratic patch is taken only
   // in the common case (2 x 2 taps, inside the level): false, nothing written, otherwise.
   bool interpolated(int i0, int j0, int ni, int nj, const Patch& patch) {
-    const Vec2d &p00 = patch.node[0][0], &p10 = patch.node[2][0], &p01 = patch.node[0][2], &p11 = patch.node[2][2];
-    // The bilinear part, p(u, v) = A + B u + C v + D u v over the tile, gives the footprint.
-    Vec2d A = p00, B = p10 - p00, C = p01 - p00, D = p11 - p10 - p01 + p00;
-    const SourceLevel& lv = levels_[std::size_t(tileLevel(ni, nj, p00, p10, p01, p11))];
-    A.x *= lv.xScale;  // the mapping is linear in x: move it onto the level
-    B.x *= lv.xScale;
-    C.x *= lv.xScale;
-    D.x *= lv.xScale;
-    const double extU = std::max(glm::length(B), glm::length(B + D)) / ni;
-    const double extV = std::max(glm::length(C), glm::length(C + D)) / nj;
-    const float ax = float(A.x), ay = float(A.y);
-    const float bx = float(B.x), by = float(B.y), cx = float(C.x), cy = float(C.y);
-    const float dx = float(D.x), dy = float(D.y);
-    const int ki = samplesFor(extU), kj = samplesFor(extV);
-    const float du = 1.0f / float(ki * ni), dv = 1.0f / float(kj * nj);
+    const SourceLevel& lv = levels_[std::size_t(
+        tileLevel(ni, nj, patch.node[0][0], patch.node[2][0], patch.node[0][2], patch.node[2][2]))];
+    const Patch p = patch.onLevel(lv.xScale);
+    // The footprint from the bilinear part, A + B u + C v + D u v.
+    const Vec2d B = p.node[2][0] - p.node[0][0], C = p.node[0][2] - p.node[0][0];
+    const Vec2d D = p.node[2][2] - p.node[2][0] - p.node[0][2] + p.node[0][0];
+    const int ki = samplesFor(std::max(glm::length(B), glm::length(B + D)) / ni);
+    const int kj = samplesFor(std::max(glm::length(C), glm::length(C + D)) / nj);
+    if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
+    if (p.quadratic) return false;
+    // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
+    // tap per sample, which wraps and clamps.
     const float norm = 1.0f / float(ki * kj);
-    if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, patch.onLevel(lv.xScale))) return true;
-    if (patch.quadratic) return false;
-    if (ki == 2 && kj == 2) {  // the common case (texels about the source's size): 4 taps at once
-      const __m128 da = _mm_setr_ps(0.5f, 1.5f, 0.5f, 1.5f), db = _mm_setr_ps(0.5f, 0.5f, 1.5f, 1.5f);
-      for (int j = j0; j < j0 + nj; ++j) {
-        float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
-        const __m128 v = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(2 * (j - j0))), db), _mm_set1_ps(dv));
-        const __m128 baseX = _mm_add_ps(_mm_set1_ps(ax), _mm_mul_ps(_mm_set1_ps(cx), v));
-        const __m128 baseY = _mm_add_ps(_mm_set1_ps(ay), _mm_mul_ps(_mm_set1_ps(cy), v));
-        const __m128 slopeX = _mm_add_ps(_mm_set1_ps(bx), _mm_mul_ps(_mm_set1_ps(dx), v));
-        const __m128 slopeY = _mm_add_ps(_mm_set1_ps(by), _mm_mul_ps(_mm_set1_ps(dy), v));
-        for (int i = 0; i < ni; ++i, o += 3) {
-          const __m128 u = _mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(2 * i)), da), _mm_set1_ps(du));
-          const __m128 x = _mm_add_ps(baseX, _mm_mul_ps(slopeX, u));
-          const __m128 y = _mm_add_ps(baseY, _mm_mul_ps(slopeY, u));
-          store3(o, _mm_mul_ps(tap4(lv, x, y), _mm_set1_ps(norm)));
-        }
-      }
-      return true;
-    }
     for (int j = j0; j < j0 + nj; ++j) {
       float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
       for (int i = 0; i < ni; ++i, o += 3) {
         __m128 acc = _mm_setzero_ps();
         for (int b = 0; b < kj; ++b) {
-          const float v = (float((j - j0) * kj + b) + 0.5f) * dv;
-          // Along u the interpolated mapping is linear: base + slope u.
-          const float baseX = ax + cx * v, baseY = ay + cy * v;
-          const float slopeX = bx + dx * v, slopeY = by + dy * v;
+          Vec2d base, slope, curve;
+          p.row(((j - j0) * kj + b + 0.5) / (kj * nj), base, slope, curve);
           for (int a = 0; a < ki; ++a) {
-            const float u = (float(i * ki + a) + 0.5f) * du;
-            acc = _mm_add_ps(acc, tap(lv, baseX + slopeX * u, baseY + slopeY * u));
+            const Vec2d q = base + slope * ((i * ki + a + 0.5) / (ki * ni));
+            acc = _mm_add_ps(acc, tap(lv, float(q.x), float(q.y)));
           }
         }
         store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));

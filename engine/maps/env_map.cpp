@@ -15,8 +15,7 @@ namespace {
 constexpr std::size_t kHuge = std::size_t(2) << 20;  // 2 MiB, x86-64's huge page
 
 // Reserves n floats in a fresh block and asks for huge pages for it.
-template <class V>
-void reserveFresh(V& v, std::size_t n) {
+void reserveFresh(TexelBuffer& v, std::size_t n) {
   v.clear();
   v.shrink_to_fit();
   v.reserve(n);  // large blocks come fresh from mmap: untouched, so the advice applies
@@ -46,11 +45,6 @@ void resizeZeroed(TexelBuffer& v, std::size_t n, Fill fill) {
                         std::memset(p + a, 0, (b - a) * sizeof(float));
                       }
                     });
-}
-
-void resizeZeroed(std::vector<float>& v, std::size_t n) {
-  reserveFresh(v, n);
-  v.resize(n, 0.0f);
 }
 
 EnvMap allocateEnvMap(const Layout& layout, Fill fill) {

@@ -77,9 +77,8 @@ enum class Fill : std::uint8_t { Zero, None };
 // EnvMap::allocate, or (Fill::None) left for the caller to fill every texel, which then faults the
 // pages in from its own threads.
 EnvMap allocateEnvMap(const Layout& layout, Fill fill = Fill::Zero);
-// The same for any float buffer: v holds n zeros afterwards (or, Fill::None, n undefined floats).
+// The same for any texel buffer: v holds n zeros afterwards (or, Fill::None, n undefined floats).
 void resizeZeroed(TexelBuffer& v, std::size_t n, Fill fill = Fill::Zero);
-void resizeZeroed(std::vector<float>& v, std::size_t n);
 
 // Called with the fraction done, in [0, 1], from the calling thread; may be empty.
 using ProgressFn = std::function<void(double)>;

@@ -4,6 +4,7 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/node_cache.hpp"
 #include "src/viewer/input.hpp"
+#include "src/median.hpp"
 #include "src/viewer/minimap.hpp"
 
 #define GL_GLEXT_PROTOTYPES 1
@@ -129,11 +130,7 @@ struct Measure {  // --bench
   std::vector<double> movingFrameMs, movingLatencyMs, restLatencyMs, restRenderMs;
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using occ::cli::median;
 
 class Viewer {
  public:
