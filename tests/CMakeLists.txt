@@ -48,3 +48,13 @@ file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)
 foreach(t ${cli_tests})
   include(${t})
 endforeach()
+
+# The repository's rules (docs/architecture.md): module includes, third-party homes, file length,
+# references outside the repository or to missing files, tracker numbers in comments. The
+# self-test breaks each rule once in a small repository made at test time.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME repo.check
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_repo.py ${PROJECT_SOURCE_DIR})
+add_test(NAME repo.check_selftest
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/repo/check_repo_test.py)
+set_tests_properties(repo.check repo.check_selftest PROPERTIES LABELS repo TIMEOUT 120)
