@@ -2,7 +2,7 @@ find_package(GTest CONFIG REQUIRED)
 include(GoogleTest)
 
 # One test executable per engine module: tests/<module>/*_test.cpp -> occ_test_<module>.
-# OCC_TEST_DATA points at generated fixtures (never at ../shared).
+# Tests read files of the repository and fixtures they make under OCC_TEST_TMP, nothing else.
 set(OCC_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${OCC_TEST_TMP})
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Generate a large tour for the node cache / session benchmark (issue 5, "Scale").
+"""Generate a large tour for the node cache and session benchmark (tests/tour/scale_test.cpp).
 
 The tour is a grid of COLS x ROWS nodes, 2 m apart, each linked to its 4 neighbours by hotspots
 whose directions come from the node positions (no yaw/pitch in the file). Every node has its own

@@ -1,4 +1,4 @@
-# Robustness tests (issue 8, docs/robustness.md): hostile YAML for every loader, truncated and
+# Robustness tests (docs/robustness.md): hostile YAML for every loader, truncated and
 # corrupt maps, the memory budget, commands that must not overwrite their inputs nor leave
 # partial or temporary files (also on SIGINT), and every input the fuzzers kept
 # (tests/fuzz/regressions/<target>/*) replayed through its loader.

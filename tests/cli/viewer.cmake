@@ -1,4 +1,4 @@
-# occ view (issue 7): the GL-free input tests, and the window end to end under Xvfb.
+# occ view (docs/viewer.md): the GL-free input tests, and the window end to end under Xvfb.
 if(NOT TARGET occ_viewer_input)
   return()
 endif()

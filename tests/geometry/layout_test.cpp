@@ -25,7 +25,8 @@ std::vector<Vec3d> fibonacciSphere(int n) {
   return dirs;
 }
 
-// The hard places of occ-geometry.md: axes, leaf tips, seam, theta wrap, tiny and huge vectors.
+// The hard places of docs/geometry.md ("Seam, leaf tips and the theta wrap"): axes, leaf tips,
+// seam, theta wrap, tiny and huge vectors.
 std::vector<Vec3d> extremeDirections() {
   std::vector<Vec3d> d;
   for (int a = 0; a < 3; ++a)
@@ -259,7 +260,7 @@ TEST(Layout, ZeroAndNanDirectionsLookForward) {
 }
 
 TEST(Layout, TexelSolidAngleRangeOnTheCylinder) {
-  // 1 : 2^(-3/2) between the equator and v = +-1 (occ-geometry.md).
+  // 1 : 2^(-3/2) between the equator and v = +-1 (docs/geometry.md, "The two cylinders").
   const Layout l = Layout::fromDelta(LayoutKind::Cross, 0.001, 0);
   const int H = l.height() / 2, W = l.width();
   const double top = l.solidAngle(W / 4, 0), mid = l.solidAngle(W / 4, H / 2);

@@ -1,8 +1,9 @@
 // Against an established renderer: views of the three real panoramas at pitch 0 and several
 // yaws, rendered by Hugin's nona straight from the equirect, by a plain latlong bilinear caster,
 // and by the OCC path (convert to cross at the source's delta, then render). The OCC path must
-// stay within 2 dB of the PSNR the plain caster reaches against nona (occ-geometry.md gives the
-// yaw convention and the project file: nona is LDR, so both sides compare in [0, 1]).
+// stay within 2 dB of the PSNR the plain caster reaches against nona (docs/geometry.md, "latlong",
+// gives the yaw convention; nona() below writes the project file: nona is LDR, so both sides
+// compare in [0, 1]).
 #include "engine/maps/convert.hpp"
 #include "engine/maps/map_file.hpp"
 #include "engine/render/raycaster.hpp"

@@ -9,8 +9,8 @@
   dead-link    a markdown link to a file that does not exist
   dead-ref     in a document or a code comment: `see FILE`, a path from the repository's root,
                or a NAME.md that names no tracked file
-  tracker      a code comment that cites a tracker number ("issue 12", "#12"); a ticket of
-               another project cited by its URL is fine
+  tracker      a code comment that cites a tracker number (the word issue, or a #, before a
+               number); a ticket of another project cited by its URL is fine
   table        docs/architecture.md's module table and MODULES disagree
 
 A path that git ignores (a build output, a fetched panorama) counts as existing.

@@ -1,6 +1,6 @@
-// Commands that write files (issue 8): none overwrites one of its inputs; a failure or an
-// interrupt (SIGINT, as Ctrl-C sends) leaves the previous output byte-identical and no temporary
-// file behind. Runs the real `occ` (OCC_BINARY) as a child process.
+// Commands that write files (docs/robustness.md): none overwrites one of its inputs; a failure
+// or an interrupt (SIGINT, as Ctrl-C sends) leaves the previous output byte-identical and no
+// temporary file behind. Runs the real `occ` (OCC_BINARY) as a child process.
 #include "engine/maps/map_file.hpp"
 #include "tests/robustness/robustness_util.hpp"
 

@@ -1,6 +1,7 @@
-// Hostile map files for the map reader (issue 8): truncated at every interesting length, corrupt
-// header bytes, and headers claiming images far beyond the memory budget, which must be refused
-// before anything is allocated. Every failure is a MapError whose message starts with the path.
+// Hostile map files for the map reader (docs/robustness.md): truncated at every interesting
+// length, corrupt header bytes, and headers claiming images far beyond the memory budget, which
+// must be refused before anything is allocated. Every failure is a MapError whose message starts
+// with the path.
 #include "engine/maps/map_file.hpp"
 #include "tests/robustness/robustness_util.hpp"
 

@@ -17,7 +17,7 @@ namespace occ::robustness {
 
 namespace fs = std::filesystem;
 
-// A fresh scratch folder for one test (never under /work/shared).
+// A fresh scratch folder for one test, under OCC_TEST_TMP (never beside a file of the repository).
 inline fs::path scratchDir(const std::string& name) {
   const fs::path d = fs::path(OCC_TEST_TMP) / "robustness" / name;
   std::error_code ec;
@@ -39,8 +39,8 @@ inline std::string readBytes(const fs::path& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-// The hostile inputs of issue 8, by name. Line and column of the expected first error are in
-// the tests, next to the loader they are fed to.
+// The hostile inputs of docs/robustness.md, by name. Line and column of the expected first error
+// are in the tests, next to the loader they are fed to.
 inline std::string nestedFlowSequences(int depth) { return std::string(std::size_t(depth), '['); }
 inline std::string nestedFlowMaps(int depth) {
   std::string s;
@@ -91,7 +91,8 @@ double secondsOf(F&& f) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The regression inputs the fuzzers found (or that were made for them): tests/fuzz/regressions/T.
+// The regression inputs the fuzzers found (or that were made for them):
+// tests/fuzz/regressions/<target>/.
 inline std::vector<fs::path> regressionInputs(const std::string& target) {
   std::vector<fs::path> out;
   const fs::path dir = fs::path(OCC_SOURCE_DIR) / "tests" / "fuzz" / "regressions" / target;

@@ -1,5 +1,5 @@
-// Hostile YAML for the playback-script loader (issue 8): the same cases as the tour and scene
-// loaders (yaml_test.cpp), each an error at FILE:LINE:COLUMN, never a crash.
+// Hostile YAML for the playback-script loader (docs/robustness.md): the same cases as the tour
+// and scene loaders (yaml_test.cpp), each an error at FILE:LINE:COLUMN, never a crash.
 #include "engine/play/script.hpp"
 #include "tests/robustness/robustness_util.hpp"
 

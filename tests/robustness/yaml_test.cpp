@@ -1,7 +1,8 @@
-// Hostile YAML for the tour and scene loaders (issue 8): deep nesting, non-finite and huge
-// numbers, 10 MB strings, duplicate keys, anchors and aliases (a billion-laughs bomb included),
-// binary garbage and empty files. Each must come back as an error at FILE:LINE:COLUMN, quickly
-// and without a crash; the exact places below are where yaml-cpp 0.7 and the loaders put them.
+// Hostile YAML for the tour and scene loaders (docs/robustness.md): deep nesting, non-finite and
+// huge numbers, 10 MB strings, duplicate keys, anchors and aliases (a billion-laughs bomb
+// included), binary garbage and empty files. Each must come back as an error at
+// FILE:LINE:COLUMN, quickly and without a crash; the exact places below are where yaml-cpp 0.7
+// and the loaders put them.
 #include "engine/scene/scene.hpp"
 #include "engine/tour/tour.hpp"
 #include "tests/robustness/robustness_util.hpp"
