@@ -10,18 +10,38 @@ file(MAKE_DIRECTORY ${OCC_TEST_TMP})
 # sanitizer build, where the whole executable is one CTest test. An OpenImageIO-linked process
 # takes about 0.8 s to start under ASan, which over 300 test cases was most of the sanitizer
 # run; a failing case still fails its executable's test, with GoogleTest's report in the output.
+# RUNS_OCC: the executable runs the occ binary (see occ_runs_binary).
 function(occ_add_gtests target label)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "" ${ARGN})
+  cmake_parse_arguments(ARG "RUNS_OCC" "TIMEOUT" "" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  set(fixture "")
+  if(ARG_RUNS_OCC)
+    set(fixture FIXTURES_REQUIRED occ_binary)
+  endif()
   if(OCC_SANITIZE)
     add_test(NAME ${target} COMMAND ${target})
-    set_tests_properties(${target} PROPERTIES LABELS ${label} TIMEOUT 1500)
+    set_tests_properties(${target} PROPERTIES LABELS ${label} TIMEOUT 1500 ${fixture})
   else()
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT})
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT} ${fixture})
   endif()
 endfunction()
+
+# Tests that run the `occ` binary depend on it three ways: their target depends on the occ
+# target (building the tests builds it), OCC_BINARY names it (only these targets get it, so a test
+# elsewhere that runs occ does not compile until its module is listed below), and their CTest
+# tests require the fixture occ_binary, whose setup test occ.binary fails when the binary is
+# missing or does not run: the dependent tests then fail as not run, never skip or pass.
+# tests/occ_command.hpp fails a test whose binary is missing too.
+add_test(NAME occ.binary COMMAND occ --help)
+set_tests_properties(occ.binary PROPERTIES FIXTURES_SETUP occ_binary LABELS cli TIMEOUT 60)
+function(occ_runs_binary target)
+  add_dependencies(${target} occ)
+  target_compile_definitions(${target} PRIVATE OCC_BINARY="$<TARGET_FILE:occ>")
+endfunction()
+set(OCC_BINARY_TEST_MODULES maps scene tour)  # modules whose tests run occ
 function(occ_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
   if(NOT srcs)
@@ -30,9 +50,13 @@ function(occ_tests module)
   add_executable(occ_test_${module} ${srcs})
   target_link_libraries(occ_test_${module} PRIVATE occ_${module} GTest::gtest GTest::gtest_main)
   target_compile_definitions(occ_test_${module} PRIVATE
-    OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}"
-    OCC_BINARY="$<TARGET_FILE:occ>")
-  occ_add_gtests(occ_test_${module} ${module})
+    OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}")
+  if(module IN_LIST OCC_BINARY_TEST_MODULES)
+    occ_runs_binary(occ_test_${module})
+    occ_add_gtests(occ_test_${module} ${module} RUNS_OCC)
+  else()
+    occ_add_gtests(occ_test_${module} ${module})
+  endif()
 endfunction()
 
 foreach(m geometry maps scene render tour play)

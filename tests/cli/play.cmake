@@ -11,7 +11,8 @@ set(_play_run ${PROJECT_SOURCE_DIR}/tests/tours/run.cmake)
 # make them once before any test that plays a demo tour.
 add_test(NAME play.demo_maps
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target demo_maps)
-set_tests_properties(play.demo_maps PROPERTIES FIXTURES_SETUP play_maps LABELS play TIMEOUT 600)
+set_tests_properties(play.demo_maps PROPERTIES FIXTURES_SETUP play_maps FIXTURES_REQUIRED occ_binary
+                     LABELS play TIMEOUT 600)
 
 # occ_play_test(NAME RC REGEX ARGS...): `occ play ARGS` must exit with RC and print REGEX.
 function(occ_play_test name rc regex)
@@ -20,7 +21,8 @@ function(occ_play_test name rc regex)
            COMMAND ${CMAKE_COMMAND} -DOCC=$<TARGET_FILE:occ> "-DARGS=${args}" -DEXPECT_RC=${rc}
                    -P ${_play_run}
            WORKING_DIRECTORY ${_play_src})
-  set_tests_properties(play.${name} PROPERTIES FIXTURES_REQUIRED play_maps LABELS play TIMEOUT 300)
+  set_tests_properties(play.${name} PROPERTIES FIXTURES_REQUIRED "play_maps;occ_binary" LABELS play
+                       TIMEOUT 300)
   if(regex STREQUAL "")
     # Nothing may be printed: any line naming the script fails the test.
     set_tests_properties(play.${name} PROPERTIES FAIL_REGULAR_EXPRESSION "play-test: exit status;\\.yaml")

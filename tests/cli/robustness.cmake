@@ -7,8 +7,7 @@ if(robustness_srcs)
   add_executable(occ_test_robustness ${robustness_srcs})
   target_link_libraries(occ_test_robustness PRIVATE occ_play occ_scene GTest::gtest GTest::gtest_main)
   target_compile_definitions(occ_test_robustness PRIVATE
-    OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}"
-    OCC_BINARY="$<TARGET_FILE:occ>")
-  add_dependencies(occ_test_robustness occ)  # the command-level tests run it
-  occ_add_gtests(occ_test_robustness robustness)
+    OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}")
+  occ_runs_binary(occ_test_robustness)  # the command-level tests run it
+  occ_add_gtests(occ_test_robustness robustness RUNS_OCC)
 endif()

@@ -19,9 +19,10 @@ foreach(mode script hud)
            COMMAND sh ${_view_sh} ${mode} $<TARGET_FILE:occ> $<TARGET_FILE:occ_viewer_png_compare>
                    ${OCC_TEST_TMP}/view-${mode}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(view.xvfb_${mode} PROPERTIES FIXTURES_REQUIRED play_maps LABELS viewer
-                       SKIP_RETURN_CODE 77 TIMEOUT 120)
+  set_tests_properties(view.xvfb_${mode} PROPERTIES FIXTURES_REQUIRED "play_maps;occ_binary"
+                       LABELS viewer SKIP_RETURN_CODE 77 TIMEOUT 120)
 endforeach()
 add_test(NAME view.no_display COMMAND sh ${_view_sh} nodisplay $<TARGET_FILE:occ>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(view.no_display PROPERTIES FIXTURES_REQUIRED play_maps LABELS viewer TIMEOUT 60)
+set_tests_properties(view.no_display PROPERTIES FIXTURES_REQUIRED "play_maps;occ_binary"
+                     LABELS viewer TIMEOUT 60)

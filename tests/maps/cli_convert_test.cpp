@@ -2,6 +2,7 @@
 // output file), image formats, partial panoramas, quiet when stderr is not a terminal.
 #include "engine/maps/convert.hpp"
 #include "tests/maps/maps_test_util.hpp"
+#include "tests/occ_command.hpp"
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -9,28 +10,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace occ {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CmdResult {
-  int status;
-  std::string out, err;
-};
+using CmdResult = test::OccResult;
 
 // Runs the occ binary with stdout and stderr captured to files (so stderr is not a terminal).
 CmdResult occ(const std::string& args) {
-  const std::string o = test::tmpPath("stdout.txt"), e = test::tmpPath("stderr.txt");
-  const std::string cmd = std::string("'") + OCC_BINARY + "' " + args + " >'" + o + "' 2>'" + e + "'";
-  const int rc = std::system(cmd.c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    return std::string{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  };
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
+  return test::runOcc(args, fs::path(test::tmpPath("stdout.txt")).parent_path().string());
 }
 
 std::string q(const std::string& s) { return "'" + s + "'"; }

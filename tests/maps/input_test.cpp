@@ -6,8 +6,10 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace occ {
 namespace {
@@ -24,6 +26,18 @@ std::vector<float> ramp(int w, int h, int nch, float scale) {
 
 void expectError(const std::string& path, const std::string& what, const PanoramaOptions& o = {}) {
   test::expectMapError([&] { loadPanoramaOrMap(path, o); }, path, what);
+}
+
+// The loader's own words come right after the path; what follows them is the library's.
+void expectErrorStartingWith(const std::string& path, const std::string& words) {
+  try {
+    loadPanoramaOrMap(path);
+    ADD_FAILURE() << "no error for " << path;
+  } catch (const MapError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(path + ": " + words, 0), 0u) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
 }
 
 TEST(Input, FloatFormatsAreReadAsLinearLatlong) {
@@ -112,18 +126,35 @@ TEST(Input, EveryBadInputIsAOneLineErrorNamingTheFile) {
   expectError(odd, "not a 2:1");
   const std::string zero = test::tmpPath("zero.ppm");
   std::ofstream(zero) << "P6\n0 0\n255\n";
-  expectError(zero, "");
-  // Truncated files of every format.
+  try {
+    loadPanoramaOrMap(zero);
+    ADD_FAILURE() << "no error for " << zero;
+  } catch (const MapError& e) {
+    EXPECT_EQ(std::string(e.what()), zero + ": zero-size image");
+  }
+  // Truncated files of every format: the header already fails (cannot read image), or the pixels
+  // do (the library reports a read error, or reports it only after the read).
+  const std::string header = "cannot read image: ";
+  const std::string pixels = "cannot read pixels (truncated or corrupt file): ";
+  const std::string after = "truncated or corrupt file: ";
+  const std::map<std::string, std::array<std::string, 3>> cutMessage = {
+      {"exr", {pixels, pixels, pixels}},
+      {"png", {pixels, pixels, pixels}},
+      {"jpg", {after, after, after}},
+      {"hdr", {pixels, pixels, pixels}},
+      {"tif", {header, after, after}}};
   for (const char* ext : {"exr", "png", "jpg", "hdr", "tif"}) {
     const std::string whole = test::tmpPath(std::string("whole.") + ext);
     const bool fl = std::string(ext) == "exr" || std::string(ext) == "hdr";
     writeImage(whole, 256, 128, 3, fl ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8, ramp(256, 128, 3, 0.9f));
     std::ifstream in(whole, std::ios::binary);
     const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    for (double keep : {0.05, 0.5, 0.95}) {
+    const double keeps[] = {0.05, 0.5, 0.95};
+    for (int k = 0; k < 3; ++k) {
+      const double keep = keeps[k];
       const std::string cut = test::tmpPath("cut" + std::to_string(int(keep * 100)) + "." + ext);
       std::ofstream(cut, std::ios::binary) << bytes.substr(0, std::size_t(keep * double(bytes.size())));
-      expectError(cut, "");
+      expectErrorStartingWith(cut, cutMessage.at(ext)[k]);
     }
   }
   // Beyond the memory budget, before reading pixels.

@@ -141,7 +141,9 @@ TEST(Player, AsyncLookRunsUnderTheFollowingSteps) {
                      "  - wait: 0.5\n  - expect: {yaw: [19.999, 20.001]}\n  - wait: 0.5\n"
                      "  - expect: {yaw: [39.999, 40.001]}\n");
   occ::Player p = f.player();
-  for (const auto& r : runAll(p)) EXPECT_TRUE(r.ok) << r.index << ": " << r.message;
+  const auto rs = runAll(p);
+  ASSERT_EQ(rs.size(), 6u);  // every step ran, none stopped playback
+  for (const auto& r : rs) EXPECT_TRUE(r.ok) << r.index << ": " << r.message;
 }
 
 TEST(Player, FollowBlendsInLinearHdrAndExpectationsSeeTheTransition) {
@@ -156,7 +158,9 @@ TEST(Player, FollowBlendsInLinearHdrAndExpectationsSeeTheTransition) {
             "  - expect: {node: b, yaw: [-1, 1], in_transition: false}\n"
             "  - expect_pixel: {at: [0, 0], rgb: [4, 4, 4], tolerance: 1e-5}\n");
   occ::Player p = f.player();
-  for (const auto& r : runAll(p)) EXPECT_TRUE(r.ok) << r.index << ": " << r.message;
+  const auto rs = runAll(p);
+  ASSERT_EQ(rs.size(), 8u);
+  for (const auto& r : rs) EXPECT_TRUE(r.ok) << r.index << ": " << r.message;
   EXPECT_EQ(p.frame().width, 32);
   EXPECT_EQ(p.frame().height, 18);
 }
@@ -221,6 +225,7 @@ TEST(Player, ClickFollowsTheLinkUnderThePixelAndSelectsInfoHotspots) {
             "  - expect: {node: b, in_transition: true, selected: null}\n");
   occ::Player p = f.player();
   const auto rs = runAll(p);
+  ASSERT_EQ(rs.size(), 6u);
   for (const auto& r : rs) EXPECT_TRUE(r.ok) << r.index << ": " << r.message;
   EXPECT_EQ(rs[0].message, "nothing at (0, 0); a yaw 0.0 pitch 0.0 fov 90.0");
   EXPECT_EQ(rs[2].message, "picked 'note' (info); a yaw 0.0 pitch 0.0 fov 90.0, selected 'note'");
@@ -235,6 +240,7 @@ TEST(Player, SnapshotAndRecordWriteWhereTheScriptSays) {
             "  - record: {duration: 0.2, to: rec/p%d.png}\n");
   occ::Player p = f.player();
   const auto rs = runAll(p);
+  ASSERT_EQ(rs.size(), 4u);
   for (const auto& r : rs) ASSERT_TRUE(r.ok) << r.index << ": " << r.message;
   const fs::path out = f.dir / "out";
   EXPECT_TRUE(fs::exists(out / "shots" / "a.png"));
@@ -324,7 +330,9 @@ TEST(Player, PlaybackIsDeterministic) {
   for (int k = 0; k < 2; ++k) {
     Fixture f("det" + std::to_string(k), steps, 10.0, tour);
     occ::Player p = f.player();
-    for (const auto& r : runAll(p)) ASSERT_TRUE(r.ok) << r.message;
+    const auto rs = runAll(p);
+    ASSERT_EQ(rs.size(), 3u);
+    for (const auto& r : rs) ASSERT_TRUE(r.ok) << r.message;
     runs.push_back(p.frame().rgb);
   }
   EXPECT_EQ(runs[0], runs[1]);
@@ -332,7 +340,9 @@ TEST(Player, PlaybackIsDeterministic) {
   Fixture f("det-other", "  - look: {yaw: 120, pitch: 30}\n  - record: {duration: 0.1, to: o%d.exr}\n",
             10.0, tour);
   occ::Player p = f.player();
-  for (const auto& r : runAll(p)) ASSERT_TRUE(r.ok) << r.message;
+  const auto rs = runAll(p);
+  ASSERT_EQ(rs.size(), 2u);
+  for (const auto& r : rs) ASSERT_TRUE(r.ok) << r.message;
   EXPECT_NE(p.frame().rgb, runs[0]);
 }
 

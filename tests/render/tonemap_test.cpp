@@ -31,7 +31,33 @@ TEST(ToneMap, CurvesAtKnownPoints) {
     EXPECT_EQ(parseToneMap(toneMapName(t)), t);
   }
   EXPECT_FALSE(parseToneMap("aces").has_value());
-  EXPECT_EQ(kDefaultToneMap, ToneMap::Filmic);
+}
+
+// What every PNG and screen output gets (kDefaultToneMap at kDefaultExposureEv): HDR highlights
+// that clamp flattens to white stay apart below white, mid-tones stay near clamp's, black stays
+// black and a sun still reaches white.
+TEST(ToneMap, TheDefaultKeepsHighlightsApartAndMidTonesNearClamp) {
+  Frame f;
+  f.width = 7, f.height = 1;
+  const float radiance[7] = {0.0f, 0.05f, 0.18f, 1.0f, 2.0f, 4.0f, 1e4f};
+  for (float r : radiance) f.rgb.insert(f.rgb.end(), {r, r, r});
+  std::vector<std::uint8_t> def, clamp;
+  toneMapToSrgb8(f, kDefaultExposureEv, kDefaultToneMap, def);
+  toneMapToSrgb8(f, kDefaultExposureEv, ToneMap::Clamp, clamp);
+  ASSERT_EQ(def.size(), 21u);
+  auto at = [](const std::vector<std::uint8_t>& v, int k) { return int(v[3 * k]); };
+  for (int k = 3; k < 7; ++k) EXPECT_EQ(at(clamp, k), 255) << radiance[k];
+  EXPECT_LT(at(def, 3), at(def, 4));
+  EXPECT_LT(at(def, 4), at(def, 5));
+  EXPECT_LT(at(def, 5), 255);  // 4 times the white of clamp is not yet white
+  EXPECT_EQ(at(def, 6), 255);
+  EXPECT_EQ(at(def, 0), 0);
+  for (int k = 1; k <= 2; ++k)  // within 25 of 255 levels (filmic: 59 and 141 against 63 and 118)
+    EXPECT_NEAR(at(def, k), at(clamp, k), 25) << radiance[k];
+  for (int k = 0; k < 21; k += 3) {  // grey in, grey out
+    EXPECT_EQ(def[k], def[k + 1]);
+    EXPECT_EQ(def[k], def[k + 2]);
+  }
 }
 
 TEST(ToneMap, SrgbEncoding) {

@@ -22,8 +22,14 @@ using namespace occ::robustness;
 
 namespace {
 
-// Starts `occ ARGS...` with stdout and stderr to `log`; returns its pid.
+// Starts `occ ARGS...` with stdout and stderr to `log`; returns its pid, or -1 (a test failure)
+// when it cannot start. Callers must never signal or wait for -1: kill(-1, SIGINT) would
+// interrupt every process this user may signal.
 pid_t spawnOcc(const std::vector<std::string>& args, const fs::path& log) {
+  if (!fs::exists(OCC_BINARY)) {
+    ADD_FAILURE() << "the occ binary is missing: " << OCC_BINARY;
+    return -1;
+  }
   std::vector<std::string> argv = {OCC_BINARY};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;
@@ -46,7 +52,10 @@ pid_t spawnOcc(const std::vector<std::string>& args, const fs::path& log) {
   const int rc = posix_spawn(&pid, OCC_BINARY, &fa, &attr, cargv.data(), environ);
   posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&fa);
-  EXPECT_EQ(rc, 0) << "cannot start " << OCC_BINARY;
+  if (rc != 0 || pid <= 0) {
+    ADD_FAILURE() << "cannot start " << OCC_BINARY << " (posix_spawn: " << rc << ")";
+    return -1;
+  }
   return pid;
 }
 
@@ -58,7 +67,9 @@ int waitStatus(pid_t pid) {
 
 // Runs occ to completion: its exit status (-1 when killed) and its output.
 std::pair<int, std::string> runOcc(const std::vector<std::string>& args, const fs::path& log) {
-  const int status = waitStatus(spawnOcc(args, log));
+  const pid_t pid = spawnOcc(args, log);
+  if (pid <= 0) return {-1, ""};
+  const int status = waitStatus(pid);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readBytes(log)};
 }
 
@@ -108,6 +119,7 @@ SweepResult interruptSweep(const std::vector<std::string>& args, const fs::path&
   // rendering, and writing.
   for (double delay = 0.03; delay < 120.0 && !r.completed; delay *= 1.4) {
     const pid_t pid = spawnOcc(args, log);
+    if (pid <= 0) return r;  // the failure is recorded; never kill(-1, ...)
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     kill(pid, SIGINT);
     const int status = waitStatus(pid);

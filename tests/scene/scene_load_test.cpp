@@ -191,19 +191,17 @@ TEST(SceneLoad, EmptyAndNonMapDocuments) {
 }
 
 TEST(SceneLoad, GarbageNeverCrashes) {
-  // Odd inputs: each gives problems or a scene, never a crash (the sanitizer build checks).
+  // Odd inputs: none crashes (the sanitizer build checks), and none loads: each is a SceneError
+  // whose every problem names the file.
   const char* inputs[] = {"\t\t", ":", "{", "[", "rooms: [{}]", "rooms: [[1, 2]]",
                           "objects: [{type: [1]}]", "materials: {a: 1}", "sky: {sun: 1}",
                           "viewpoints: [{position: [1, 2, 3, 4]}]", "\xff\xfe\x00",
                           "materials: [1, 2]", "rooms: [{id: a, min: [0,0,0], max: [1,1,1], "
                           "openings: [{wall: east}]}]", "&a [*a]", "!!binary abc"};
   for (const char* in : inputs) {
-    try {
-      occ::parseScene(in, "s.yaml");
-    } catch (const SceneError& e) {
-      EXPECT_FALSE(e.problems().empty()) << in;
-      for (const auto& l : e.problems()) EXPECT_EQ(l.rfind("s.yaml:", 0), 0u) << l;
-    }
+    const std::vector<std::string> problems = problemsOf(in);
+    EXPECT_FALSE(problems.empty()) << "loaded: " << in;
+    for (const auto& l : problems) EXPECT_EQ(l.rfind("s.yaml:", 0), 0u) << l;
   }
 }
 

@@ -1,17 +1,14 @@
 // `occ synth` end to end: the maps it writes are the engine's renderViewpoint, bit for bit (float
 // maps), with the self-describing attributes; problems give exit 1 with FILE:LINE:COLUMN lines,
-// usage errors exit 2. Skipped when the occ binary has not been built.
+// usage errors exit 2. Fails when the occ binary has not been built (tests/occ_command.hpp).
 #include "engine/maps/map_file.hpp"
 #include "engine/scene/scene.hpp"
+#include "tests/occ_command.hpp"
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 namespace {
@@ -41,29 +38,14 @@ viewpoints:
   - {name: b, position: [1, 1.2, 3]}
 )";
 
-struct Result {
-  int status;
-  std::string out, err;
-};
+using Result = occ::test::OccResult;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result occ(const std::string& args) {
-  const std::string out = testDir() + "/stdout.txt", err = testDir() + "/stderr.txt";
-  const std::string cmd = std::string("'") + OCC_BINARY + "' " + args + " >'" + out + "' 2>'" + err + "'";
-  const int raw = std::system(cmd.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-}
+Result occ(const std::string& args) { return occ::test::runOcc(args, testDir()); }
 
 class SynthCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(OCC_BINARY)) GTEST_SKIP() << "occ not built: " << OCC_BINARY;
+    ASSERT_TRUE(fs::exists(OCC_BINARY)) << "the occ binary is missing: " << OCC_BINARY;
     fs::remove_all(testDir());
     fs::create_directories(testDir());
     std::ofstream(testDir() + "/scene.yaml") << kScene;

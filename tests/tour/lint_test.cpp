@@ -2,15 +2,13 @@
 #include "engine/tour/lint.hpp"
 
 #include "engine/maps/map_file.hpp"
+#include "tests/occ_command.hpp"
 #include "tests/tour/test_maps.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 using namespace occ;
@@ -148,20 +146,15 @@ TEST(Lint, LoadErrorsAreLintErrors) {
       << j;
 }
 
-// Runs the occ command; returns the exit status and fills `out` with its stdout.
+// Runs the occ command; returns the exit status and fills `out` with its stdout, then stderr.
 int occ(const std::string& args, std::string& out) {
-  const fs::path o = fs::path(OCC_TEST_TMP) / "lint" / "stdout.txt";
-  const std::string cmd = std::string("\"") + OCC_BINARY + "\" " + args + " > \"" + o.string() + "\" 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream in(o);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  out = ss.str();
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  const occ::test::OccResult r = occ::test::runOcc(args, OCC_TEST_TMP + std::string("/lint"));
+  out = r.out + r.err;
+  return r.status;
 }
 
 TEST(LintCommand, ExitStatusAndOutput) {
-  ASSERT_TRUE(fs::exists(OCC_BINARY)) << "build the occ target first: " << OCC_BINARY;
+  ASSERT_TRUE(fs::exists(OCC_BINARY)) << "the occ binary is missing: " << OCC_BINARY;
   std::string out;
   const fs::path broken = brokenTour();
   EXPECT_EQ(occ("lint \"" + broken.string() + "\"", out), 1);

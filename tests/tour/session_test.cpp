@@ -410,6 +410,7 @@ TEST(Session, TheSameInputsGiveTheSameWalk) {
   };
   Fixture f1, f2;
   const auto t1 = walk(*f1.s), t2 = walk(*f2.s);
+  ASSERT_EQ(t1.size(), 30u);  // 10 frames, 30 layers (blends overlap): the walk is not empty
   ASSERT_EQ(t1.size(), t2.size());
   for (size_t i = 0; i < t1.size(); ++i) {
     EXPECT_EQ(t1[i].node, t2[i].node);

@@ -9,6 +9,8 @@
 # Exit 77 (CTest SKIP_RETURN_CODE) when xvfb-run is not installed.
 set -u
 mode=$1 occ=$2
+# A missing binary is a failure, not a skip (the skip is for a missing xvfb-run only).
+[ -x "$occ" ] || { echo "view-test: $occ is missing (build the occ target)"; exit 1; }
 # Under the sanitizer build, Mesa and Xlib keep allocations until exit that LeakSanitizer reports
 # as leaks; they are not ours (occ_test_viewer keeps leak detection for the viewer's own logic).
 xvfb() {
