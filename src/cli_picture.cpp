@@ -1,13 +1,10 @@
 #include "src/cli_picture.hpp"
 
-#include <OpenImageIO/imageio.h>
+#include "engine/io/image.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <stdexcept>
 
 namespace occ::cli {
 
@@ -100,21 +97,7 @@ void Canvas::blit(int x, int y, int w, int h, const std::uint8_t* src) {
 }
 
 void Canvas::writePng(const std::string& path) const {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() / (".tmp-" + target.filename().string());
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw std::runtime_error(path + ": cannot write PNG (" + OIIO::geterror() + ")");
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) ||
-      !out->close()) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot write PNG (" + out->geterror() + ")");
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) throw std::runtime_error(path + ": cannot write PNG (" + ec.message() + ")");
+  writeImage(path, width, height, 3, rgb.data(), "png");
 }
 
 Rgb8 spectrum(double t) {

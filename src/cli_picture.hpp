@@ -1,6 +1,6 @@
 // Pictures the commands draw for people to look at (heatmaps with legends, contact sheets):
 // an 8-bit RGB canvas with filled rectangles, a built-in 5x7 pixel font, a spectrum colour table,
-// and PNG output (through OpenImageIO, written beside the target and renamed).
+// and PNG output (occ::writeImage: atomic, errors naming the file).
 #pragma once
 
 #include <array>
@@ -26,7 +26,7 @@ struct Canvas {
   static int textWidth(const std::string& s, int scale = 1) { return int(s.size()) * 6 * scale; }
   // Copies an RGB8 image (w x h) with its top-left corner at (x, y), clipped.
   void blit(int x, int y, int w, int h, const std::uint8_t* src);
-  // Writes a PNG atomically; throws std::runtime_error naming the file on failure.
+  // Writes a PNG atomically; throws occ::FileError naming the file on failure.
   void writePng(const std::string& path) const;
 };
 

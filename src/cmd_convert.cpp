@@ -1,5 +1,6 @@
 // occ convert IN OUT: an equirectangular image (any format OpenImageIO reads) or an OCC map of any
 // layout, into an OCC map file of any layout (docs/map-format.md).
+#include "engine/io/path.hpp"
 #include "engine/maps/convert.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
@@ -70,17 +71,12 @@ occ::cli::Register reg{
        return [o] { return run(*o); };
      }}};
 
-bool hasExrExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".exr";
-}
-
 int run(const Options& o) {
   using occ::cli::Failure;
   occ::cli::requireReadableFile(o.in);
   if (occ::samePath(o.in, o.out)) throw Failure(o.out + ": output path is the input file; refusing to overwrite it");
-  if (!hasExrExtension(o.out)) throw Failure(o.out + ": an OCC map is an OpenEXR file; give the output a .exr name");
+  if (occ::lowerExtension(o.out) != ".exr")
+    throw Failure(o.out + ": an OCC map is an OpenEXR file; give the output a .exr name");
   const auto kind = occ::parseLayoutKind(o.layout);
   if (!kind) throw Failure("unknown layout '" + o.layout + "' (cross, clover, octahedral, cross-ea, latlong, cube)");
   const auto budget = std::int64_t(o.maxMemoryGiB * double(std::int64_t(1) << 30));

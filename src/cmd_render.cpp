@@ -1,12 +1,13 @@
 // occ render MAP OUT: one view of one map through the OCC ray caster (engine/render), written as
 // a tone-mapped PNG or a linear EXR; with --frames N --report, a timing of the ray cast.
+#include "engine/io/path.hpp"
 #include "engine/maps/map_file.hpp"
 #include "engine/render/raycaster.hpp"
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/tour.hpp"
 #include "src/cli.hpp"
-#include "src/median.hpp"
 #include "src/cli_progress.hpp"
+#include "src/median.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -34,14 +35,6 @@ bool isTourPath(const std::string& p);
 
 int run(const Args& a);
 
-std::string lowerExt(const std::string& p) {
-  const auto dot = p.find_last_of('.');
-  if (dot == std::string::npos) return "";
-  std::string e = p.substr(dot + 1);
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e;
-}
-
 // --size WxH: occ::cli::parseSize (src/cli.hpp).
 bool parseSize(const std::string& s, int& w, int& h) { return occ::cli::parseSize(s, w, h, 65536); }
 
@@ -56,9 +49,9 @@ occ::cli::Register reg{
        app.add_option("OUT", a->out, "Output image: .png (tone-mapped sRGB) or .exr (linear)")
            ->required()
            ->check([](const std::string& p) {
-             const std::string e = lowerExt(p);
-             return e == "png" || e == "exr" ? std::string()
-                                             : p + ": output must end in .png or .exr";
+             const std::string e = occ::lowerExtension(p);
+             return e == ".png" || e == ".exr" ? std::string()
+                                               : p + ": output must end in .png or .exr";
            });
        app.add_option("--size", a->size, "Output size WxH")
            ->capture_default_str()
@@ -110,8 +103,8 @@ occ::cli::Register reg{
      }}};
 
 bool isTourPath(const std::string& p) {
-  const std::string e = lowerExt(p);
-  return e == "yaml" || e == "yml";
+  const std::string e = occ::lowerExtension(p);
+  return e == ".yaml" || e == ".yml";
 }
 
 int run(const Args& args) {
@@ -178,8 +171,7 @@ int run(const Args& args) {
         a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency()));
   }
 
-  const std::string ext = lowerExt(a.out);
-  if (ext == "exr") {
+  if (occ::lowerExtension(a.out) == ".exr") {
     occ::writeFrameExr(frame, a.exposure, a.out);
   } else {
     const occ::ToneMap tm =

@@ -1,6 +1,8 @@
 #include "engine/maps/convert.hpp"
 
-#include <OpenImageIO/imageio.h>
+#include "engine/diag/format.hpp"
+#include "engine/io/image.hpp"
+
 #include <immintrin.h>  // SSE (the x86-64 baseline): a texel tap in one register
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -21,17 +23,8 @@ namespace occ {
 
 namespace {
 
-std::string oneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
-}
-
 std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
+  return formatNumber(v, 4);
 }
 
 void checkImage(const EnvMap& m, const char* what) {
@@ -931,18 +924,6 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
 
 // ---- Input ------------------------------------------------------------------------------------
 
-// OpenImageIO's progress callback, forwarded to a ProgressFn from the thread that started the
-// read only (ProgressFn's contract); never asks to abort.
-struct ReadProgress {
-  const ProgressFn* fn;
-  std::thread::id caller;
-  static bool call(void* self, float done) {
-    const auto* p = static_cast<const ReadProgress*>(self);
-    if (*p->fn && std::this_thread::get_id() == p->caller) (*p->fn)(std::clamp(double(done), 0.0, 1.0));
-    return false;
-  }
-};
-
 EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt, const ProgressFn& progress) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -956,11 +937,10 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt, co
     return readMap(path, opt.maxBytes, progress);
   }
 
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw MapError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
-  const OIIO::ImageSpec spec = in->spec();
+  ImageReader in(path);
+  const ImageInfo& spec = in.info();
   const std::int64_t W = spec.width, H = spec.height;
-  const int nch = spec.nchannels;
+  const int nch = spec.channels;
   if (W <= 0 || H <= 0 || nch <= 0) throw MapError(path + ": zero-size image");
   const std::int64_t bytes = W * H * std::max(nch, 3) * std::int64_t(sizeof(float));
   if (bytes > opt.maxBytes)
@@ -986,22 +966,13 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt, co
   } catch (const std::bad_alloc&) {
     throw MapError(path + ": out of memory for a " + std::to_string(W) + " x " + std::to_string(H) + " image");
   }
-  ReadProgress readProgress{&progress, std::this_thread::get_id()};
-  if (!in->read_image(0, 0, 0, readCh, OIIO::TypeDesc::FLOAT, direct ? img.rgb.data() : pix.data(),
-                      OIIO::AutoStride, OIIO::AutoStride, OIIO::AutoStride, &ReadProgress::call, &readProgress))
-    throw MapError(path + ": cannot read pixels (truncated or corrupt file): " + oneLine(in->geterror()));
-  // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
-  if (in->has_error()) throw MapError(path + ": truncated or corrupt file: " + oneLine(in->geterror()));
-  in->close();
+  in.read(readCh, direct ? img.rgb.data() : pix.data(), progress);
 
   // Integer formats hold sRGB-encoded values unless the file says linear; floats are linear.
-  const OIIO::TypeDesc base = OIIO::TypeDesc(OIIO::TypeDesc::BASETYPE(spec.format.basetype));
-  const bool integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
-                         base == OIIO::TypeDesc::DOUBLE);
-  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-  const bool linearise = integer && !(cs == "Linear" || cs == "linear" || cs == "scene_linear");
+  const bool integer = spec.integer;
+  const bool linearise = integer && !spec.linear;
   std::vector<float> lut;
-  if (linearise && base == OIIO::TypeDesc::UINT8) {
+  if (linearise && spec.uint8) {
     lut.resize(256);
     for (int k = 0; k < 256; ++k) lut[k] = srgbToLinear(k / 255.0f);
   }

@@ -3,9 +3,9 @@
 #pragma once
 
 #include "engine/geometry/layout.hpp"
+#include "engine/io/progress.hpp"
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -79,8 +79,5 @@ enum class Fill : std::uint8_t { Zero, None };
 EnvMap allocateEnvMap(const Layout& layout, Fill fill = Fill::Zero);
 // The same for any texel buffer: v holds n zeros afterwards (or, Fill::None, n undefined floats).
 void resizeZeroed(TexelBuffer& v, std::size_t n, Fill fill = Fill::Zero);
-
-// Called with the fraction done, in [0, 1], from the calling thread; may be empty.
-using ProgressFn = std::function<void(double)>;
 
 }  // namespace occ

@@ -9,6 +9,7 @@
 // so a failed write never leaves a partial file.
 #pragma once
 
+#include "engine/io/file_error.hpp"
 #include "engine/maps/env_map.hpp"
 
 #include <cstdint>
@@ -18,9 +19,8 @@
 
 namespace occ {
 
-struct MapError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// The file error of the engine (engine/io/file_error.hpp): a map's errors are file errors.
+using MapError = FileError;
 
 inline constexpr int kMapFormatVersion = 1;
 inline constexpr std::int64_t kDefaultMaxMapBytes = std::int64_t(1) << 30;  // 1 GiB
@@ -53,16 +53,5 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes = kDefaultMaxMapBy
 // +-65504 when writing half (chooseMapPixelType says when that would happen). Reports the
 // fraction written (in bands of rows) from the calling thread.
 void writeMap(const EnvMap& map, const std::string& path, const ProgressFn& progress = {});
-
-// The atomic-write helper every writer uses: calls write(tmpPath) with a fresh temporary path in
-// path's directory, then renames it to path. On any exception the temporary file is removed and
-// the exception propagates; path is untouched. SIGINT, SIGTERM, SIGHUP or SIGQUIT during the
-// write (when their action is the default) remove the temporary file before the process ends as
-// the signal says: an interrupted command leaves the previous file and nothing else.
-void writeFileAtomically(const std::string& path,
-                         const std::function<void(const std::string& tmpPath)>& write);
-
-// True when the two paths name the same file (also through symlinks or ./ differences).
-bool samePath(const std::string& a, const std::string& b);
 
 }  // namespace occ

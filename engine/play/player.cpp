@@ -1,17 +1,17 @@
 #include "engine/play/player.hpp"
 
+#include "engine/diag/format.hpp"
+#include "engine/diag/suggest.hpp"
+#include "engine/io/image.hpp"
+#include "engine/io/path.hpp"
 #include "engine/maps/map_file.hpp"
 #include "engine/render/tonemap.hpp"
-
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -20,21 +20,15 @@ namespace occ {
 namespace {
 
 std::string fmt1(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
+  return formatFixed(v, 1);
 }
 
 std::string fmtG(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
+  return formatNumber(v, 4);
 }
 
 std::string rgbText(const double* c) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "[%.4g, %.4g, %.4g]", c[0], c[1], c[2]);
-  return buf;
+  return "[" + fmtG(c[0]) + ", " + fmtG(c[1]) + ", " + fmtG(c[2]) + "]";
 }
 
 // The frame number put into a pattern the loader checked (one %d / %Nd / %0Nd, '%%' for '%').
@@ -62,16 +56,8 @@ std::string framePath(const std::string& pattern, int n) {
   return out;
 }
 
-void makeParent(const std::string& path) {
-  const fs::path parent = fs::path(path).parent_path();
-  if (parent.empty()) return;
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw std::runtime_error(parent.string() + ": cannot create folder (" + ec.message() + ")");
-}
-
 void writeFrame(const Frame& f, const std::string& path) {
-  makeParent(path);
+  createParentDirectories(path);
   if (fs::path(path).extension() == ".exr")
     writeFrameExr(f, 0.0, path);
   else
@@ -83,22 +69,11 @@ Frame readGolden(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec))
     throw std::runtime_error(path + ": no such file (write it with tools/update_goldens.sh)");
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error(path + ": cannot be read as an image (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.nchannels < 3) {
-    in->close();
-    throw std::runtime_error(path + ": has " + std::to_string(spec.nchannels) +
-                             " channels, expected RGB");
-  }
+  FloatImage img = readImage(path, 3);
   Frame f;
-  f.width = spec.width;
-  f.height = spec.height;
-  f.rgb.resize(std::size_t(f.width) * f.height * 3);
-  const bool ok = in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, f.rgb.data());
-  const std::string err = ok ? "" : in->geterror();
-  in->close();
-  if (!ok) throw std::runtime_error(path + ": cannot be read (" + err + ")");
+  f.width = img.width;
+  f.height = img.height;
+  f.rgb = std::move(img.pixels);
   return f;
 }
 
@@ -252,10 +227,9 @@ void Player::begin() {
             if (i < 0) {
               std::vector<std::string> ids;
               for (const auto& h : n.hotspots) ids.push_back(h.id);
-              std::string msg = "node '" + n.id + "' has no hotspot '" + a.hotspot + "'";
-              const std::string near = nearestWord(a.hotspot, ids);
-              if (!near.empty()) msg += " (did you mean '" + near + "'?)";
-              r.ok = false, r.fatal = true, r.message = msg;
+              r.ok = false, r.fatal = true;
+              r.message = "node '" + n.id + "' has no hotspot '" + a.hotspot + "'" +
+                          didYouMean(a.hotspot, ids);
             } else if (!n.hotspots[i].isLink()) {
               r.ok = false, r.fatal = true;
               r.message = "hotspot '" + a.hotspot + "' of node '" + n.id +
@@ -346,7 +320,7 @@ void Player::begin() {
             if (!renderNow(r)) return;
             r.framesRendered = 1;
             if (options_.updateGoldens) {
-              makeParent(a.golden);
+              createParentDirectories(a.golden);
               writeFrameExr(frame_, 0.0, a.golden);
               r.written.push_back(a.golden);
               r.message = "wrote golden " + a.golden;
@@ -378,7 +352,7 @@ void Player::begin() {
               const std::string stem = fs::path(a.golden).stem().string();
               const std::string diffPath = outPath(stem + ".diff.png");
               const std::string actualPath = outPath(stem + ".actual.exr");
-              makeParent(diffPath);
+              createParentDirectories(diffPath);
               writeFramePng(diff, 0.0, ToneMap::Clamp, diffPath);
               writeFrameExr(frame_, 0.0, actualPath);
               r.written.push_back(diffPath);

@@ -1,18 +1,15 @@
 #include "engine/play/script.hpp"
 
+#include "engine/diag/yaml_checker.hpp"
 #include "engine/tour/tour.hpp"
-#include "engine/tour/yaml_checker.hpp"
 
-#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -26,17 +23,7 @@ const std::vector<std::string>& stepNames() {
 }
 
 std::string stepPlace(const Script& script, const Step& step) {
-  std::string out = script.file;
-  if (step.mark.line > 0) {
-    // Appended piece by piece: `":" + std::to_string(n)` trips GCC 12's false -Wrestrict.
-    out += ':';
-    out += std::to_string(step.mark.line);
-    if (step.mark.column > 0) {
-      out += ':';
-      out += std::to_string(step.mark.column);
-    }
-  }
-  return out;
+  return placeText(script.file, step.mark);
 }
 
 namespace {
@@ -218,10 +205,8 @@ class Parser : public YamlChecker {
     const std::string name = key.Scalar();
     const auto& names = stepNames();
     if (std::find(names.begin(), names.end(), name) == names.end()) {
-      std::string msg = where + ": unknown step '" + name + "'";
-      const std::string near = nearestWord(name, names);
-      if (!near.empty()) msg += " (did you mean '" + near + "'?)";
-      error(s.mark, "unknown-step", msg);
+      error(s.mark, "unknown-step",
+            where + ": unknown step '" + name + "'" + didYouMean(name, names));
       return s;
     }
     const std::string w = where + " (" + name + ")";
@@ -551,10 +536,8 @@ class Parser : public YamlChecker {
     }
     auto check = [&](const IdUse& u, const std::vector<std::string>& ids, const char* phrase) {
       if (std::find(ids.begin(), ids.end(), u.id) != ids.end()) return;
-      std::string msg = u.what + ": " + phrase + " '" + u.id + "'";
-      const std::string near = nearestWord(u.id, ids);
-      if (!near.empty()) msg += " (did you mean '" + near + "'?)";
-      error(u.mark, "unknown-id", msg);
+      error(u.mark, "unknown-id",
+            u.what + ": " + phrase + " '" + u.id + "'" + didYouMean(u.id, ids));
     };
     for (const auto& u : nodeUses) check(u, nodes, "the tour has no node");
     for (const auto& u : hotspotUses) check(u, hotspots, "no node of the tour has a hotspot");
@@ -578,25 +561,16 @@ fs::path absoluteDir(const std::string& path) {
 ScriptLoad parseScript(std::string_view text, const std::string& path) {
   Parser p(path);
   ScriptLoad out;
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::Exception& e) {
-    const SourceMark m =
-        e.mark.is_null() ? SourceMark{} : SourceMark{e.mark.line + 1, e.mark.column + 1};
-    // yaml-cpp 0.7 stops runaway nesting with DeepRecursion but gives it the message "bad file".
-    const bool deep = dynamic_cast<const YAML::DeepRecursion*>(&e) != nullptr;
-    p.error(m, "yaml", deep ? std::string("not valid YAML: nested too deeply") : "not valid YAML: " + e.msg);
+  const std::optional<YAML::Node> root = p.parse(std::string(text));
+  if (!root) {
     out.diagnostics = std::move(p.diags);
     return out;
   }
   try {
-    out.script = p.script(root, absoluteDir(path));
+    out.script = p.script(*root, absoluteDir(path));
   } catch (const YAML::Exception& e) {
     // Defensive: yaml-cpp reports misuse as exceptions; never let one escape as a crash.
-    const SourceMark m =
-        e.mark.is_null() ? SourceMark{} : SourceMark{e.mark.line + 1, e.mark.column + 1};
-    p.error(m, "yaml", e.msg);
+    p.error(YamlChecker::markOf(e.mark), "yaml", e.msg);
   }
   // In file order, so that a long list reads top to bottom like the script (checks of ids run
   // after the steps are read).
@@ -608,30 +582,10 @@ ScriptLoad parseScript(std::string_view text, const std::string& path) {
 }
 
 ScriptLoad loadScript(const std::string& path) {
-  std::error_code ec;
   ScriptLoad out;
-  if (fs::is_directory(path, ec)) {
-    out.diagnostics.push_back(
-        {path, 0, 0, Severity::Error, "is a directory, expected a script file", "io"});
-    return out;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    out.diagnostics.push_back({path, 0, 0, Severity::Error,
-                               fs::exists(path, ec) ? "cannot be read (permission denied?)"
-                                                    : "no such file",
-                               "io"});
-    return out;
-  }
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  const std::string text = buf.str();
-  if (text.find('\0') != std::string::npos) {
-    out.diagnostics.push_back({path, 1, 1, Severity::Error,
-                               "not a script (binary data; expected YAML text)", "yaml"});
-    return out;
-  }
-  return parseScript(text, path);
+  const std::optional<std::string> text = readYamlFile(path, "script", out.diagnostics);
+  if (!text) return out;
+  return parseScript(*text, path);
 }
 
 }  // namespace occ

@@ -9,7 +9,7 @@
 // node (which node is current is only known while playing).
 #pragma once
 
-#include "engine/tour/diagnostic.hpp"
+#include "engine/diag/diagnostic.hpp"
 
 #include <array>
 #include <optional>

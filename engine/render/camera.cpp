@@ -1,8 +1,9 @@
 #include "engine/render/camera.hpp"
 
+#include "engine/diag/format.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace occ {
 
@@ -20,9 +21,7 @@ void narrow(double& lo, double& hi, double hardLo, double hardHi) {
 }
 
 std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+  return formatNumber(v);
 }
 
 void appendNote(std::string& note, const std::string& what) {

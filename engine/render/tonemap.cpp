@@ -1,15 +1,11 @@
 #include "engine/render/tonemap.hpp"
 
-#include <OpenImageIO/imageio.h>
+#include "engine/io/image.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <memory>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace occ {
 
@@ -80,34 +76,6 @@ void checkFrame(const Frame& f, const std::string& path) {
     throw std::invalid_argument(path + ": frame has no pixels or a size that does not match");
 }
 
-std::string tempPathFor(const std::string& path) {
-  return path + ".tmp-" + std::to_string(::getpid());
-}
-
-void writeAtomic(const std::string& path, const char* format, const OIIO::ImageSpec& spec,
-                 OIIO::TypeDesc type, const void* data) {
-  const std::string tmp = tempPathFor(path);
-  auto out = OIIO::ImageOutput::create(format);
-  if (!out) throw std::runtime_error(path + ": cannot create a " + format + " writer");
-  if (!out->open(tmp, spec)) {
-    const std::string err = out->geterror();
-    throw std::runtime_error(path + ": cannot write: " + err);
-  }
-  const bool ok = out->write_image(type, data) && out->close();
-  if (!ok) {
-    const std::string err = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": write failed: " + err);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot rename the temporary file into place");
-  }
-}
-
 }  // namespace
 
 void toneMapToSrgb8(const Frame& frame, double exposureEv, ToneMap toneMap,
@@ -130,23 +98,19 @@ void writeFramePng(const Frame& frame, double exposureEv, ToneMap toneMap,
   checkFrame(frame, path);
   std::vector<std::uint8_t> rgb8;
   toneMapToSrgb8(frame, exposureEv, toneMap, rgb8);
-  OIIO::ImageSpec spec(frame.width, frame.height, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  writeAtomic(path, "png", spec, OIIO::TypeDesc::UINT8, rgb8.data());
+  writeImage(path, frame.width, frame.height, 3, rgb8.data(), "png");
 }
 
 void writeFrameExr(const Frame& frame, double exposureEv, const std::string& path) {
   checkFrame(frame, path);
-  OIIO::ImageSpec spec(frame.width, frame.height, 3, OIIO::TypeDesc::FLOAT);
-  spec.attribute("compression", "zip");
   if (exposureEv == 0.0) {
-    writeAtomic(path, "openexr", spec, OIIO::TypeDesc::FLOAT, frame.rgb.data());
+    writeImage(path, frame.width, frame.height, 3, frame.rgb.data(), "openexr");
     return;
   }
   const float scale = float(std::exp2(exposureEv));
   std::vector<float> scaled(frame.rgb.size());
   for (std::size_t k = 0; k < scaled.size(); ++k) scaled[k] = frame.rgb[k] * scale;
-  writeAtomic(path, "openexr", spec, OIIO::TypeDesc::FLOAT, scaled.data());
+  writeImage(path, frame.width, frame.height, 3, scaled.data(), "openexr");
 }
 
 }  // namespace occ

@@ -37,8 +37,8 @@ double srgbEncode(double linear);
 void toneMapToSrgb8(const Frame& frame, double exposureEv, ToneMap toneMap,
                     std::vector<std::uint8_t>& rgb8);
 
-// Tone-mapped 8-bit sRGB PNG. Atomic: a temporary file beside the target, then a rename.
-// Throws std::runtime_error starting with the path on failure.
+// Tone-mapped 8-bit sRGB PNG, written atomically (engine/io/image.hpp). Throws FileError (a
+// std::runtime_error) starting with the path on failure.
 void writeFramePng(const Frame& frame, double exposureEv, ToneMap toneMap,
                    const std::string& path);
 

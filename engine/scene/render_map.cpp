@@ -3,13 +3,14 @@
 // texel directly (the strip's columns are exactly those rays), guard band included.
 #include "engine/scene/scene.hpp"
 
+#include "engine/diag/format.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <thread>
 
@@ -20,9 +21,15 @@ namespace {
 constexpr float kHalfMax = 65504.0f;
 
 std::string formatPosition(const Vec3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", p.x, p.y, p.z);
-  return buf;
+  // Appended piece by piece: `"(" + std::string` trips GCC 12's false -Wrestrict.
+  std::string s(1, '(');
+  s += formatNumber(p.x);
+  s += ", ";
+  s += formatNumber(p.y);
+  s += ", ";
+  s += formatNumber(p.z);
+  s += ')';
+  return s;
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 // (warning). Every finding is a Diagnostic with the file, line and column it concerns.
 #pragma once
 
-#include "engine/tour/diagnostic.hpp"
+#include "engine/diag/diagnostic.hpp"
 #include "engine/tour/tour.hpp"
 
 #include <string>

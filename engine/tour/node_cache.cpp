@@ -1,10 +1,10 @@
 #include "engine/tour/node_cache.hpp"
 
+#include "engine/diag/format.hpp"
 #include "engine/maps/map_file.hpp"
 #include "engine/tour/tour.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 
 namespace occ {
@@ -43,9 +43,7 @@ MapSource fileMapSource() {
 
 namespace {
 std::string mib(std::int64_t b) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f MiB", double(b) / (1024.0 * 1024.0));
-  return buf;
+  return formatFixed(double(b) / (1024.0 * 1024.0), 1) + " MiB";
 }
 
 std::vector<std::string> tourMaps(const Tour& t) {

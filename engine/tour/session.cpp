@@ -1,5 +1,7 @@
 #include "engine/tour/session.hpp"
 
+#include "engine/diag/suggest.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -215,10 +217,7 @@ void Session::goTo(const std::string& nodeId) {
   if (t < 0) {
     std::vector<std::string> ids;
     for (const auto& n : tour_->nodes) ids.push_back(n.id);
-    std::string msg = "unknown node '" + nodeId + "'";
-    const std::string near = nearestWord(nodeId, ids);
-    if (!near.empty()) msg += " (did you mean '" + near + "'?)";
-    throw std::invalid_argument(msg);
+    throw std::invalid_argument("unknown node '" + nodeId + "'" + didYouMean(nodeId, ids));
   }
   selected_ = -1;
   const TourNode& to = tour_->nodes[t];

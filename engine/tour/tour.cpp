@@ -1,6 +1,6 @@
 #include "engine/tour/tour.hpp"
 
-#include "engine/tour/yaml_checker.hpp"
+#include "engine/diag/yaml_checker.hpp"
 
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>

@@ -8,9 +8,9 @@
 // a non-YAML file is a diagnostic like any other, never a crash.
 #pragma once
 
+#include "engine/diag/diagnostic.hpp"
 #include "engine/geometry/direction.hpp"
 #include "engine/render/camera.hpp"
-#include "engine/tour/diagnostic.hpp"
 #include "engine/tour/transition.hpp"
 
 #include <optional>

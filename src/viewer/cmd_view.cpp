@@ -4,6 +4,7 @@
 #include "src/viewer/tour_source.hpp"
 #include "src/viewer/window.hpp"
 
+#include "engine/io/path.hpp"
 #include "engine/play/script.hpp"
 
 #include <filesystem>
@@ -22,12 +23,6 @@ struct Args {
 
 // --size WxH: occ::cli::parseSize (src/cli.hpp); windows up to 16384 a side.
 bool parseSize(const std::string& s, int& w, int& h) { return occ::cli::parseSize(s, w, h, 16384); }
-
-bool sameFile(const std::string& a, const std::string& b) {
-  std::error_code e1, e2;
-  const auto ca = std::filesystem::weakly_canonical(a, e1), cb = std::filesystem::weakly_canonical(b, e2);
-  return !e1 && !e2 && ca == cb;
-}
 
 int run(const Args& a) {
   occ::viewer::ViewerOptions o;
@@ -50,7 +45,7 @@ int run(const Args& a) {
     if (!script.ok()) return 2;
     const occ::Script& s = script.script;
     if (input.empty()) input = s.tour;
-    if (!sameFile(input, s.tour)) {
+    if (!occ::samePath(input, s.tour)) {
       std::cerr << "occ view: " << a.input << ": the script " << a.script << " plays "
                 << s.tourAsWritten << "\n";
       return 2;

@@ -1,24 +1,14 @@
 #include "src/viewer/tour_source.hpp"
 
+#include "engine/io/path.hpp"
 #include "engine/maps/map_file.hpp"
 
-#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 
 namespace fs = std::filesystem;
 
 namespace occ::viewer {
-
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e;
-}
-
-}  // namespace
 
 Tour singleMapTour(const std::string& mapPath) {
   const fs::path abs = fs::absolute(fs::path(mapPath)).lexically_normal();

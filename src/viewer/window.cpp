@@ -1,10 +1,11 @@
 #include "src/viewer/window.hpp"
 
+#include "engine/io/image.hpp"
 #include "engine/render/raycaster.hpp"
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/node_cache.hpp"
-#include "src/viewer/input.hpp"
 #include "src/median.hpp"
+#include "src/viewer/input.hpp"
 #include "src/viewer/minimap.hpp"
 
 #define GL_GLEXT_PROTOTYPES 1
@@ -16,7 +17,6 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
-#include <OpenImageIO/imageio.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -48,20 +48,6 @@ std::string qualityName(const RenderOptions& o) {
   if (o.supersamples > 1) s += " + ss" + std::to_string(o.supersamples);
   if (o.fastMath) s += " + fast math";
   return s;
-}
-
-// The window's PNG output of 8-bit sRGB rows, top row first. Atomic like occ::writeFramePng.
-void writeRgb8Png(const std::string& path, int w, int h, const std::vector<std::uint8_t>& rgb) {
-  const std::string tmp = path + ".tmp.png";
-  auto out = OIIO::ImageOutput::create(tmp);
-  if (!out) throw std::runtime_error(path + ": cannot write PNG: " + OIIO::geterror());
-  OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) ||
-      !out->close())
-    throw std::runtime_error(path + ": cannot write PNG: " + out->geterror());
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot write PNG: " + ec.message());
 }
 
 GLuint compile(GLenum type, const char* src) {
@@ -375,7 +361,7 @@ void Viewer::screenshot(const std::string& path) {
   std::vector<std::uint8_t> rgb;
   int w = 0, h = 0;
   readBack(rgb, w, h);
-  writeRgb8Png(path, w, h, rgb);
+  writeImage(path, w, h, 3, rgb.data(), "png");
 }
 
 // occ::toneMapToSrgb8 (the shared tone map, unchanged) over horizontal bands in parallel: at

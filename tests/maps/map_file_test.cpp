@@ -1,5 +1,5 @@
 // OCC map files: round trips of every layout, attributes, plain EXR input, memory budget,
-// truncated and corrupt files, atomic writes.
+// truncated and corrupt files, a write into a missing folder.
 #include "engine/maps/map_file.hpp"
 #include "tests/maps/maps_test_util.hpp"
 
@@ -205,42 +205,11 @@ TEST(MapFile, AttributesThatDisagreeWithTheImageAreRefused) {
   expectMapError([&] { readMapHeader(bad); }, bad, "needs");
 }
 
-TEST(AtomicWrite, AFailedWriteLeavesTheTargetAndNoTemporaryFile) {
-  const std::string path = test::tmpPath("target.exr");
-  writeBytes(path, "old contents");
-  EXPECT_THROW(writeFileAtomically(path,
-                                   [](const std::string& tmp) {
-                                     std::ofstream(tmp) << "partial";
-                                     throw std::runtime_error("disk full");
-                                   }),
-               std::runtime_error);
-  EXPECT_EQ(readBytes(path), "old contents");
-  int files = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(path).parent_path())) {
-    (void)e;
-    ++files;
-  }
-  EXPECT_EQ(files, 1);
-  writeFileAtomically(path, [](const std::string& tmp) { std::ofstream(tmp) << "new"; });
-  EXPECT_EQ(readBytes(path), "new");
-}
-
 TEST(AtomicWrite, WriteMapIntoAMissingDirectoryFailsCleanly) {
   const std::string path = test::tmpPath("no/such/dir/map.exr");
   EnvMap m = test::fill(Layout::fromDelta(LayoutKind::Cross, 0.1), test::smooth);
   expectMapError([&] { writeMap(m, path); }, path, "does not exist");
   EXPECT_FALSE(fs::exists(path));
-}
-
-TEST(AtomicWrite, SamePath) {
-  const std::string a = test::tmpPath("a.exr");
-  writeBytes(a, "x");
-  const std::string dir = fs::path(a).parent_path().string();
-  EXPECT_TRUE(samePath(a, dir + "/./a.exr"));
-  EXPECT_TRUE(samePath(a, dir + "/../" + fs::path(dir).filename().string() + "/a.exr"));
-  EXPECT_FALSE(samePath(a, dir + "/b.exr"));
-  fs::create_symlink(a, dir + "/link.exr");
-  EXPECT_TRUE(samePath(a, dir + "/link.exr"));
 }
 
 }  // namespace

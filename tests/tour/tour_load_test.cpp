@@ -390,14 +390,4 @@ TEST(TourLoad, ResolveTourNodeForRender) {
   EXPECT_THROW(resolveTourNode(p.string(), "hall"), TourError);
 }
 
-TEST(Diagnostics, NearestWordAndFormatting) {
-  EXPECT_EQ(editDistance("kitchn", "kitchen"), 1);
-  EXPECT_EQ(nearestWord("positon", {"id", "map", "position"}), "position");
-  EXPECT_EQ(nearestWord("zzz", {"id", "map", "position"}), "");
-  Diagnostic d{"t.yaml", 3, 7, Severity::Warning, "careful", "x"};
-  EXPECT_EQ(d.str(), "t.yaml:3:7: warning: careful");
-  d.line = 0;
-  EXPECT_EQ(d.str(), "t.yaml: warning: careful");
-}
-
 }  // namespace

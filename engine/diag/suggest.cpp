@@ -1,38 +1,9 @@
-#include "engine/tour/diagnostic.hpp"
+#include "engine/diag/suggest.hpp"
 
 #include <algorithm>
 #include <cctype>
 
 namespace occ {
-
-std::string_view severityName(Severity s) { return s == Severity::Error ? "error" : "warning"; }
-
-std::string Diagnostic::str() const {
-  std::string out = file;
-  if (line > 0) {
-    out += ":" + std::to_string(line);
-    if (column > 0) out += ":" + std::to_string(column);
-  }
-  out += ": ";
-  out += severityName(severity);
-  out += ": ";
-  out += message;
-  return out;
-}
-
-std::string joinDiagnostics(const std::vector<Diagnostic>& ds) {
-  std::string out;
-  for (const auto& d : ds) {
-    if (!out.empty()) out += '\n';
-    out += d.str();
-  }
-  return out;
-}
-
-bool hasErrors(const std::vector<Diagnostic>& ds) {
-  return std::any_of(ds.begin(), ds.end(),
-                     [](const Diagnostic& d) { return d.severity == Severity::Error; });
-}
 
 int editDistance(std::string_view a, std::string_view b) {
   // Optimal string alignment (Levenshtein plus adjacent transpositions): "titel" is one edit from
@@ -46,7 +17,8 @@ int editDistance(std::string_view a, std::string_view b) {
   for (size_t j = 0; j <= m; ++j) d[0][j] = int(j);
   for (size_t i = 1; i <= n; ++i)
     for (size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (same(i - 1, j - 1) ? 0 : 1)});
+      d[i][j] = std::min(
+          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (same(i - 1, j - 1) ? 0 : 1)});
       if (i > 1 && j > 1 && same(i - 1, j - 2) && same(i - 2, j - 1))
         d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
@@ -70,6 +42,11 @@ std::string nearestWord(std::string_view word, const std::vector<std::string>& c
     }
   }
   return best;
+}
+
+std::string didYouMean(std::string_view word, const std::vector<std::string>& candidates) {
+  const std::string near = nearestWord(word, candidates);
+  return near.empty() ? std::string() : " (did you mean '" + near + "'?)";
 }
 
 }  // namespace occ

@@ -1,6 +1,7 @@
-// Problems found in a tour file, as values (OpenImageIO style): every problem of a file is
-// collected and reported at once, each as `FILE:LINE:COLUMN: error: message`, so that a user
-// fixes them all in one pass instead of one run per typo.
+// Problems found in a file a user wrote (tours, scenes, playback scripts), as values (OpenImageIO
+// style): every problem of a file is collected and reported at once, each as
+// `FILE:LINE:COLUMN: error: message`, so that a user fixes them all in one pass instead of one
+// run per typo.
 #pragma once
 
 #include <string>
@@ -32,14 +33,11 @@ struct Diagnostic {
 
 std::string_view severityName(Severity s);  // "error" / "warning"
 
+// "FILE:LINE:COLUMN" ("FILE:LINE", "FILE" when the place is not known).
+std::string placeText(const std::string& file, SourceMark mark);
+
 // Newline-separated str() of every diagnostic.
 std::string joinDiagnostics(const std::vector<Diagnostic>& ds);
 bool hasErrors(const std::vector<Diagnostic>& ds);
-
-// Edit distance (Levenshtein with adjacent transpositions, case-insensitive) between two strings, for "did you mean" suggestions.
-int editDistance(std::string_view a, std::string_view b);
-// The candidate nearest to `word` when it is plausibly a typo of it (distance at most 1 for
-// short words, at most a third of the length otherwise); empty when none is close.
-std::string nearestWord(std::string_view word, const std::vector<std::string>& candidates);
 
 }  // namespace occ
