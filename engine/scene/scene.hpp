@@ -11,6 +11,7 @@
 // to call millions of times per ground-truth frame.
 #pragma once
 
+#include "engine/diag/diagnostic.hpp"
 #include "engine/geometry/direction.hpp"
 #include "engine/geometry/layout.hpp"
 #include "engine/maps/env_map.hpp"
@@ -26,14 +27,17 @@
 
 namespace occ {
 
-// All problems of a scene file, one per line, each "FILE:LINE:COLUMN: message" (1-based).
+// All problems of a scene file, as diagnostics like a tour's (engine/diag/diagnostic.hpp); what()
+// is every one, a line each, "FILE:LINE:COLUMN: error: message" (1-based).
 class SceneError : public std::runtime_error {
  public:
-  explicit SceneError(std::vector<std::string> problems);
-  const std::vector<std::string>& problems() const { return problems_; }
+  explicit SceneError(std::vector<Diagnostic> diagnostics);
+  const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
+  // Each diagnostic's str(), in order.
+  std::vector<std::string> problems() const;
 
  private:
-  std::vector<std::string> problems_;
+  std::vector<Diagnostic> diagnostics_;
 };
 
 // Procedural textures over a surface's 2D coordinates (u, v) in metres (docs/scene-format.md
@@ -163,8 +167,9 @@ struct Scene {
 };
 
 // Loads and validates a scene file. Throws SceneError listing every problem found (unknown keys
-// with the nearest known key, wrong types, out-of-range values, unknown material names, ...);
-// malformed YAML and empty files are problems like any other, never a crash.
+// and names with the nearest known one, as tours suggest them; wrong types, out-of-range values,
+// unknown material names, ...); malformed YAML, empty and binary files are problems like any
+// other, never a crash.
 Scene loadScene(const std::string& path);
 // The same from YAML text; `file` names it in messages.
 Scene parseScene(const std::string& text, const std::string& file);

@@ -1,66 +1,23 @@
 // The scene file loader (docs/scene-format.md). Reads YAML with yaml-cpp and validates every
-// field, collecting every problem as "FILE:LINE:COLUMN: message" before throwing one SceneError,
-// so a user fixes a file in one round rather than one error at a time.
+// field with the checks every loader shares (engine/diag/yaml_checker.hpp), collecting every
+// problem as a Diagnostic "FILE:LINE:COLUMN: error: message" before throwing one SceneError, so
+// a user fixes a file in one round rather than one error at a time.
 #include "engine/scene/scene.hpp"
 
-#include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/yaml.h>
+#include "engine/diag/format.hpp"
+#include "engine/diag/yaml_checker.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <initializer_list>
 #include <map>
-#include <sstream>
+#include <optional>
 
 namespace occ {
 
 namespace {
 
-std::string joinLines(const std::vector<std::string>& lines) {
-  std::string s;
-  for (const auto& l : lines) {
-    if (!s.empty()) s += '\n';
-    s += l;
-  }
-  return s;
-}
-
-std::size_t editDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// "did you mean 'x'?" for a close name, else the list of known names.
-std::string suggest(std::string_view got, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t bestD = std::string::npos;
-  for (const auto& k : known) {
-    const std::size_t d = editDistance(got, k);
-    if (d < bestD) bestD = d, best = k;
-  }
-  if (!best.empty() && bestD <= std::max<std::size_t>(2, got.size() / 3))
-    return "did you mean '" + best + "'?";
-  std::string list;
-  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-  return list.empty() ? std::string("none are defined") : "known: " + list;
-}
-
 std::string fmt(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
+  return formatNumber(x);
 }
 
 bool validName(const std::string& s) {
@@ -70,96 +27,51 @@ bool validName(const std::string& s) {
   });
 }
 
-class Reader {
+// The shared checks, with the out-parameter form the loader below reads best with: each returns
+// whether the value was good and leaves `out` alone otherwise (the field keeps its default).
+class Reader : public YamlChecker {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  using YamlChecker::number;
+  using YamlChecker::numberIn;
+  using YamlChecker::oneOf;
+  using YamlChecker::string;
+  using YamlChecker::YamlChecker;
 
-  std::vector<std::string> problems;
-
-  void problem(const YAML::Mark& m, const std::string& msg) {
-    if (m.line < 0)
-      problems.push_back(file_ + ": " + msg);
-    else
-      problems.push_back(file_ + ":" + std::to_string(m.line + 1) + ":" +
-                         std::to_string(m.column + 1) + ": " + msg);
+  void problem(const YAML::Node& n, std::string code, std::string msg) {
+    error(markOf(n), std::move(code), std::move(msg));
   }
-  void problem(const YAML::Node& n, const std::string& msg) { problem(n.Mark(), msg); }
 
-  // A map with only the known keys (each at most once). False (and a problem) if not a map.
+  // A mapping with only the known keys, each at most once (a problem for any other). False, and
+  // a problem, when n is not a mapping.
   bool checkMap(const YAML::Node& n, const std::string& what, const std::vector<std::string>& keys) {
-    if (!n.IsMap()) {
-      problem(n, what + " must be a map of keys, not " + kindName(n));
-      return false;
-    }
-    std::vector<std::string> seen;
-    for (auto it = n.begin(); it != n.end(); ++it) {
-      if (!it->first.IsScalar()) {
-        problem(it->first, "keys of " + what + " must be names");
-        continue;
-      }
-      const std::string k = it->first.Scalar();
-      if (std::find(keys.begin(), keys.end(), k) == keys.end())
-        problem(it->first, "unknown key '" + k + "' in " + what + ": " + suggest(k, keys));
-      else if (std::find(seen.begin(), seen.end(), k) != seen.end())
-        problem(it->first, "duplicate key '" + k + "' in " + what);
-      seen.push_back(k);
-    }
+    if (!expectMap(n, what)) return false;
+    (void)entries(n, keys, what);
     return true;
-  }
-
-  static std::string kindName(const YAML::Node& n) {
-    switch (n.Type()) {
-      case YAML::NodeType::Null:
-        return "empty";
-      case YAML::NodeType::Scalar: {
-        // A message quotes at most a line's worth of a (maybe 10 MB) scalar.
-        const std::string& s = n.Scalar();
-        return "'" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "'";
-      }
-      case YAML::NodeType::Sequence:
-        return "a list";
-      case YAML::NodeType::Map:
-        return "a map";
-      default:
-        return "undefined";
-    }
   }
 
   bool number(const YAML::Node& n, const std::string& what, double& out) {
-    double x;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, x)) {
-      problem(n, what + " must be a number, not " + kindName(n));
-      return false;
-    }
-    if (!std::isfinite(x)) {
-      problem(n, what + " must be finite, not " + n.Scalar());
-      return false;
-    }
-    out = x;
-    return true;
+    const auto v = number(n, what);
+    if (v) out = *v;
+    return bool(v);
   }
 
   bool numberIn(const YAML::Node& n, const std::string& what, double lo, double hi, double& out,
                 bool openLo = false) {
-    double x;
-    if (!number(n, what, x)) return false;
-    if (x < lo || x > hi || (openLo && x == lo)) {
-      problem(n, what + " must be in " + (openLo ? "(" : "[") + fmt(lo) + ", " + fmt(hi) +
-                     "], not " + fmt(x));
-      return false;
-    }
-    out = x;
-    return true;
+    const auto v = numberIn(n, what, lo, hi, openLo);
+    if (v) out = *v;
+    return bool(v);
   }
 
+  // [x, y, z], each component within [-limit, limit].
   bool vec3(const YAML::Node& n, const std::string& what, Vec3d& out, double limit = 1e6) {
     if (!n.IsSequence() || n.size() != 3) {
-      problem(n, what + " must be a list of three numbers [x, y, z], not " + kindName(n));
+      problem(n, "type", what + ": expected a list of three numbers [x, y, z], got " + shapeOf(n));
       return false;
     }
     Vec3d v;
     bool ok = true;
-    for (int i = 0; i < 3; ++i) ok = numberIn(n[i], what + " component", -limit, limit, v[i]) && ok;
+    for (int i = 0; i < 3; ++i)
+      ok = numberIn(n[i], what + "[" + std::to_string(i) + "]", -limit, limit, v[i]) && ok;
     if (ok) out = v;
     return ok;
   }
@@ -173,14 +85,14 @@ class Reader {
       return true;
     }
     if (!n.IsSequence() || n.size() != 3) {
-      problem(n, what + " must be a number or a list [r, g, b], not " + kindName(n));
+      problem(n, "type", what + ": expected a number or a list [r, g, b], got " + shapeOf(n));
       return false;
     }
     glm::vec3 c;
     bool ok = true;
     for (int i = 0; i < 3; ++i) {
       double x = 0;
-      ok = numberIn(n[i], what + " component", 0, hi, x) && ok;
+      ok = numberIn(n[i], what + "[" + std::to_string(i) + "]", 0, hi, x) && ok;
       c[i] = float(x);
     }
     if (ok) out = c;
@@ -188,32 +100,26 @@ class Reader {
   }
 
   bool string(const YAML::Node& n, const std::string& what, std::string& out) {
-    if (!n.IsScalar()) {
-      problem(n, what + " must be a string, not " + kindName(n));
-      return false;
-    }
-    out = n.Scalar();
-    return true;
+    const auto v = string(n, what);
+    if (v) out = *v;
+    return bool(v);
   }
 
-  bool oneOf(const YAML::Node& n, const std::string& what, const std::vector<std::string>& options,
-             std::string& out) {
-    std::string s;
-    if (!string(n, what, s)) return false;
-    if (std::find(options.begin(), options.end(), s) == options.end()) {
-      problem(n, what + " '" + s + "' is not one of the choices: " + suggest(s, options));
-      return false;
-    }
-    out = s;
-    return true;
+  bool oneOf(const YAML::Node& n, const std::string& what, const std::string& noun,
+             const std::vector<std::string>& options, std::string& out) {
+    const auto v = oneOf(n, what, noun, options);
+    if (v) out = *v;
+    return bool(v);
   }
 
   void missing(const YAML::Node& map, const std::string& what, const std::string& key) {
-    problem(map, what + " needs '" + key + "'");
+    YamlChecker::missing(markOf(map), what, key);
   }
 
- private:
-  std::string file_;
+  // "a list of 2" for a list, else describe().
+  static std::string shapeOf(const YAML::Node& n) {
+    return n.IsSequence() ? "a list of " + std::to_string(n.size()) : describe(n);
+  }
 };
 
 struct Loader {
@@ -229,7 +135,8 @@ struct Loader {
     if (it != materialIndex.end()) return it->second;
     std::vector<std::string> names;
     for (const auto& [k, v] : materialIndex) names.push_back(k);
-    rd.problem(n, what + " names unknown material '" + name + "': " + suggest(name, names));
+    rd.problem(n, "unknown-material",
+               what + ": unknown material '" + name + "'" + didYouMean(name, names));
     return 0;
   }
 
@@ -262,20 +169,18 @@ struct Loader {
   }
 
   void materials(const YAML::Node& n) {
-    if (!n.IsMap()) {
-      rd.problem(n, "materials must be a map from names to materials, not " + Reader::kindName(n));
-      return;
-    }
+    if (!rd.expectMap(n, "materials")) return;
     for (auto it = n.begin(); it != n.end(); ++it) {
       std::string name;
       if (!rd.string(it->first, "material name", name)) continue;
       if (!validName(name)) {
-        rd.problem(it->first, "material name '" + name + "' must be lower-case letters, digits, '_' or '-'");
+        rd.problem(it->first, "name",
+                   "material name '" + name + "' must be lower-case letters, digits, '_' or '-'");
         continue;
       }
       const std::string what = "material '" + name + "'";
       if (materialIndex.count(name) && name != "default") {
-        rd.problem(it->first, "duplicate " + what);
+        rd.problem(it->first, "duplicate", "duplicate " + what);
         continue;
       }
       Material m;
@@ -296,7 +201,9 @@ struct Loader {
       return;
     Texture& t = m.texture;
     std::string kind = "solid";
-    if (n["texture"]) rd.oneOf(n["texture"], what + " texture", {"solid", "checker", "brick", "grid"}, kind);
+    if (n["texture"])
+      rd.oneOf(n["texture"], what + " texture", "texture", {"solid", "checker", "brick", "grid"},
+               kind);
     t.kind = kind == "checker" ? TextureKind::Checker
              : kind == "brick" ? TextureKind::Brick
              : kind == "grid"  ? TextureKind::Grid
@@ -317,16 +224,17 @@ struct Loader {
       } else if (s.IsScalar()) {
         if (rd.numberIn(s, what + " size (metres)", 0, 100, t.sizeU, true)) t.sizeV = t.sizeU;
       } else {
-        rd.problem(s, what + " size must be a number or a list [u, v] of two, not " +
-                          Reader::kindName(s));
+        rd.problem(s, "type",
+                   what + " size: expected a number or a list [u, v], got " + Reader::shapeOf(s));
       }
     }
     if (const YAML::Node l = n["line"]) {
       double line;
       if (rd.numberIn(l, what + " line (metres)", 0, 100, line)) {
         if (line >= std::min(t.sizeU, t.sizeV))
-          rd.problem(l, what + " line " + fmt(line) + " must be narrower than its size " +
-                            fmt(std::min(t.sizeU, t.sizeV)));
+          rd.problem(l, "range",
+                     what + " line: " + fmt(line) + " must be narrower than the size " +
+                         fmt(std::min(t.sizeU, t.sizeV)));
         else
           t.line = line;
       }
@@ -336,7 +244,7 @@ struct Loader {
 
   void rooms(const YAML::Node& n) {
     if (!n.IsSequence()) {
-      rd.problem(n, "rooms must be a list, not " + Reader::kindName(n));
+      rd.problem(n, "type", "rooms: expected a list, got " + Reader::describe(n));
       return;
     }
     for (const YAML::Node& r : n) room(r);
@@ -354,9 +262,10 @@ struct Loader {
       rd.missing(n, what, "id");
     } else if (rd.string(n["id"], "room id", r.id)) {
       if (!validName(r.id))
-        rd.problem(n["id"], "room id '" + r.id + "' must be lower-case letters, digits, '_' or '-'");
+        rd.problem(n["id"], "name",
+                   "room id '" + r.id + "' must be lower-case letters, digits, '_' or '-'");
       for (const Room& o : scene.rooms)
-        if (o.id == r.id) rd.problem(n["id"], "duplicate room id '" + r.id + "'");
+        if (o.id == r.id) rd.problem(n["id"], "duplicate", "duplicate room id '" + r.id + "'");
       what = "room '" + r.id + "'";
     }
     r.title = r.id;
@@ -373,9 +282,10 @@ struct Loader {
     if (boxOk) {
       for (int a = 0; a < 3; ++a) {
         if (!(r.max[a] - r.min[a] >= 0.01)) {
-          rd.problem(n["max"], what + " max must exceed min by at least 0.01 m along " +
-                                   std::string(1, "xyz"[a]) + " (" + fmt(r.min[a]) + " .. " +
-                                   fmt(r.max[a]) + ")");
+          rd.problem(n["max"], "range",
+                     what + " max must exceed min by at least 0.01 m along " +
+                         std::string(1, "xyz"[a]) + " (" + fmt(r.min[a]) + " .. " + fmt(r.max[a]) +
+                         ")");
           boxOk = false;
         }
       }
@@ -386,7 +296,7 @@ struct Loader {
     r.exterior = n["exterior"] ? material(n["exterior"], what + " exterior") : r.walls;
     if (const YAML::Node ops = n["openings"]) {
       if (!ops.IsSequence()) {
-        rd.problem(ops, what + " openings must be a list, not " + Reader::kindName(ops));
+        rd.problem(ops, "type", what + " openings: expected a list, got " + Reader::describe(ops));
       } else {
         for (const YAML::Node& o : ops) opening(o, what, r, boxOk);
       }
@@ -402,9 +312,12 @@ struct Loader {
     if (!n["wall"])
       rd.missing(n, what, "wall"), ok = false;
     else
-      ok = rd.oneOf(n["wall"], "opening wall", {"north", "south", "east", "west"}, op.wall) && ok;
+      ok = rd.oneOf(n["wall"], what + " wall", "wall", {"north", "south", "east", "west"},
+                    op.wall) &&
+           ok;
     op.type = "door";
-    if (n["type"]) ok = rd.oneOf(n["type"], "opening type", {"door", "window"}, op.type) && ok;
+    if (n["type"])
+      ok = rd.oneOf(n["type"], what + " type", "opening type", {"door", "window"}, op.type) && ok;
     const double roomH = boxOk ? r.max.y - r.min.y : 1e6;
     op.sill = op.type == "door" ? 0.0 : 0.9;
     op.height = op.type == "door" ? std::min(2.1, roomH) : std::min(1.2, std::max(0.0, roomH - 0.9));
@@ -421,14 +334,16 @@ struct Loader {
     const int a = ns ? 0 : 2;
     const double lo = op.center - 0.5 * op.width, hi = op.center + 0.5 * op.width;
     if (lo < r.min[a] - 1e-9 || hi > r.max[a] + 1e-9) {
-      rd.problem(n["center"], what + " spans " + std::string(1, "xyz"[a]) + " " + fmt(lo) + " .. " +
-                                  fmt(hi) + ", outside its " + op.wall + " wall (" + fmt(r.min[a]) +
-                                  " .. " + fmt(r.max[a]) + ")");
+      rd.problem(n["center"], "range",
+                 what + " spans " + std::string(1, "xyz"[a]) + " " + fmt(lo) + " .. " + fmt(hi) +
+                     ", outside its " + op.wall + " wall (" + fmt(r.min[a]) + " .. " +
+                     fmt(r.max[a]) + ")");
       return;
     }
     if (op.sill + op.height > roomH + 1e-9) {
-      rd.problem(n, what + " reaches " + fmt(op.sill + op.height) + " m above the floor, above the " +
-                        "room's height " + fmt(roomH) + " m");
+      rd.problem(n, "range",
+                 what + " reaches " + fmt(op.sill + op.height) + " m above the floor, above the " +
+                     "room's height " + fmt(roomH) + " m");
       return;
     }
     r.openings.push_back(op);
@@ -436,23 +351,21 @@ struct Loader {
 
   void objects(const YAML::Node& n) {
     if (!n.IsSequence()) {
-      rd.problem(n, "objects must be a list, not " + Reader::kindName(n));
+      rd.problem(n, "type", "objects: expected a list, got " + Reader::describe(n));
       return;
     }
     for (const YAML::Node& o : n) object(o);
   }
 
   void object(const YAML::Node& n) {
-    if (!n.IsMap()) {
-      rd.problem(n, "an object must be a map of keys, not " + Reader::kindName(n));
-      return;
-    }
+    if (!rd.expectMap(n, "an object")) return;
     std::string type;
     if (!n["type"]) {
-      rd.missing(n, "an object", "type (box, sphere or plane)");
+      rd.missing(n, "an object (a box, sphere or plane)", "type");
       return;
     }
-    if (!rd.oneOf(n["type"], "object type", {"box", "sphere", "plane"}, type)) return;
+    if (!rd.oneOf(n["type"], "an object's type", "object type", {"box", "sphere", "plane"}, type))
+      return;
     const std::string what = "a " + type;
     if (type == "box") {
       if (!rd.checkMap(n, what, {"type", "min", "max", "material"})) return;
@@ -467,7 +380,8 @@ struct Loader {
       if (ok)
         for (int a = 0; a < 3; ++a)
           if (!(b.max[a] > b.min[a])) {
-            rd.problem(n["max"], what + " max must exceed min along " + std::string(1, "xyz"[a]));
+            rd.problem(n["max"], "range",
+                       what + " max must exceed min along " + std::string(1, "xyz"[a]));
             ok = false;
             break;
           }
@@ -491,7 +405,7 @@ struct Loader {
       if (n["normal"]) {
         if (rd.vec3(n["normal"], what + " normal", p.normal)) {
           if (!(glm::dot(p.normal, p.normal) > 1e-12))
-            rd.problem(n["normal"], what + " normal must not be zero"), ok = false;
+            rd.problem(n["normal"], "range", what + " normal must not be zero"), ok = false;
         } else {
           ok = false;
         }
@@ -503,7 +417,7 @@ struct Loader {
 
   void viewpoints(const YAML::Node& n) {
     if (!n.IsSequence()) {
-      rd.problem(n, "viewpoints must be a list, not " + Reader::kindName(n));
+      rd.problem(n, "type", "viewpoints: expected a list, got " + Reader::describe(n));
       return;
     }
     for (const YAML::Node& v : n) {
@@ -519,12 +433,13 @@ struct Loader {
       } else if (rd.string(v["name"], "viewpoint name", vp.name)) {
         what = "viewpoint '" + vp.name + "'";
         if (!validName(vp.name)) {
-          rd.problem(v["name"], "viewpoint name '" + vp.name +
-                                    "' must be lower-case letters, digits, '_' or '-' (it names a file)");
+          rd.problem(v["name"], "name",
+                     "viewpoint name '" + vp.name +
+                         "' must be lower-case letters, digits, '_' or '-' (it names a file)");
           ok = false;
         }
         if (findViewpoint(scene, vp.name)) {
-          rd.problem(v["name"], "duplicate viewpoint name '" + vp.name + "'");
+          rd.problem(v["name"], "duplicate", "duplicate viewpoint name '" + vp.name + "'");
           ok = false;
         }
       } else {
@@ -541,23 +456,24 @@ struct Loader {
 
 }  // namespace
 
-SceneError::SceneError(std::vector<std::string> problems)
-    : std::runtime_error(joinLines(problems)), problems_(std::move(problems)) {}
+SceneError::SceneError(std::vector<Diagnostic> diagnostics)
+    : std::runtime_error(joinDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+
+std::vector<std::string> SceneError::problems() const {
+  std::vector<std::string> out;
+  for (const Diagnostic& d : diagnostics_) out.push_back(d.str());
+  return out;
+}
 
 Scene parseScene(const std::string& text, const std::string& file) {
   Reader rd(file);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    // yaml-cpp 0.7 stops runaway nesting with DeepRecursion but gives it the message "bad file".
-    const bool deep = dynamic_cast<const YAML::DeepRecursion*>(&e) != nullptr;
-    rd.problem(e.mark, deep ? std::string("malformed YAML: nested too deeply") : "malformed YAML: " + e.msg);
-    throw SceneError(rd.problems);
-  }
+  const std::optional<YAML::Node> parsed = rd.parse(text);
+  if (!parsed) throw SceneError(std::move(rd.diags));
+  const YAML::Node& root = *parsed;
   if (!root || root.IsNull()) {
-    rd.problem(YAML::Mark(), "empty scene file: expected a map with rooms, objects, viewpoints, ...");
-    throw SceneError(rd.problems);
+    rd.error({1, 1}, "empty",
+             "empty scene file: expected a mapping with rooms, objects, viewpoints, ...");
+    throw SceneError(std::move(rd.diags));
   }
 
   Scene scene;
@@ -567,32 +483,32 @@ Scene parseScene(const std::string& text, const std::string& file) {
   scene.materials.push_back(def);
   Loader ld{rd, scene, {{"default", 0}}};
 
-  if (rd.checkMap(root, "the scene",
-                  {"title", "sky", "shading", "materials", "rooms", "objects", "viewpoints"})) {
-    if (root["title"]) rd.string(root["title"], "title", scene.title);
-    if (root["sky"]) ld.sky(root["sky"]);
-    if (root["shading"]) ld.shading(root["shading"]);
-    // Materials first whatever the order in the file: rooms and objects refer to them.
-    if (root["materials"]) ld.materials(root["materials"]);
-    if (root["rooms"]) ld.rooms(root["rooms"]);
-    if (root["objects"]) ld.objects(root["objects"]);
-    if (root["viewpoints"]) ld.viewpoints(root["viewpoints"]);
+  try {
+    if (rd.checkMap(root, "the scene",
+                    {"title", "sky", "shading", "materials", "rooms", "objects", "viewpoints"})) {
+      if (root["title"]) rd.string(root["title"], "title", scene.title);
+      if (root["sky"]) ld.sky(root["sky"]);
+      if (root["shading"]) ld.shading(root["shading"]);
+      // Materials first whatever the order in the file: rooms and objects refer to them.
+      if (root["materials"]) ld.materials(root["materials"]);
+      if (root["rooms"]) ld.rooms(root["rooms"]);
+      if (root["objects"]) ld.objects(root["objects"]);
+      if (root["viewpoints"]) ld.viewpoints(root["viewpoints"]);
+    }
+  } catch (const YAML::Exception& e) {
+    // Defensive: yaml-cpp reports misuse as exceptions; never let one escape as a crash.
+    rd.error(YamlChecker::markOf(e.mark), "yaml", e.msg);
   }
-  if (!rd.problems.empty()) throw SceneError(rd.problems);
+  if (!rd.diags.empty()) throw SceneError(std::move(rd.diags));
   scene.finalize();
   return scene;
 }
 
 Scene loadScene(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw SceneError({path + ": is a directory, not a scene file"});
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError({path + ": cannot open scene file"});
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw SceneError({path + ": cannot read scene file"});
-  return parseScene(ss.str(), path);
+  std::vector<Diagnostic> diags;
+  const std::optional<std::string> text = readYamlFile(path, "scene", diags);
+  if (!text) throw SceneError(std::move(diags));
+  return parseScene(*text, path);
 }
 
 }  // namespace occ

@@ -216,11 +216,12 @@ TEST(TourYaml, EmptyAndCommentOnlyFilesAreErrorsAtTheStart) {
 
 TEST(SceneYaml, DeepNestingIsRefused) {
   const SceneResult seq = sceneFrom("deep_seq", nestedFlowSequences(100000));
-  EXPECT_TRUE(sceneProblem(seq, 1, 1, "malformed YAML: nested too deeply"));
+  EXPECT_TRUE(sceneProblem(seq, 1, 1, "not valid YAML: nested too deeply"));
   EXPECT_EQ(seq.problems.size(), 1u);
-  EXPECT_TRUE(sceneProblem(sceneFrom("deep_map", nestedFlowMaps(100000)), 1, 1, "malformed YAML: nested too deeply"));
+  EXPECT_TRUE(sceneProblem(sceneFrom("deep_map", nestedFlowMaps(100000)), 1, 1,
+                           "not valid YAML: nested too deeply"));
   EXPECT_TRUE(sceneProblem(sceneFrom("deep_block", nestedBlockSequences(5000)), 500, 1000,
-                           "malformed YAML: nested too deeply"));
+                           "not valid YAML: nested too deeply"));
 }
 
 TEST(SceneYaml, NanInfinityAndOverflowingNumbersAreProblemsAtTheirPlace) {
@@ -228,17 +229,19 @@ TEST(SceneYaml, NanInfinityAndOverflowingNumbersAreProblemsAtTheirPlace) {
   sun: {yaw: .nan, pitch: .inf, diameter: 1e400, radiance: [-.inf, 1, 1]}
 shading: {ambient: .NaN}
 )");
-  EXPECT_TRUE(sceneProblem(r, 2, 14, "sun yaw (degrees) must be finite, not .nan"));
-  EXPECT_TRUE(sceneProblem(r, 2, 27, "sun pitch (degrees) must be finite, not .inf"));
-  EXPECT_TRUE(sceneProblem(r, 2, 43, "sun diameter (degrees) must be a number, not '1e400'"));
-  EXPECT_TRUE(sceneProblem(r, 2, 61, "sun radiance component must be finite, not -.inf"));
-  EXPECT_TRUE(sceneProblem(r, 3, 20, "shading ambient must be finite, not .NaN"));
+  EXPECT_TRUE(sceneProblem(r, 2, 14, "sun yaw (degrees): must be a finite number, got '.nan'"));
+  EXPECT_TRUE(sceneProblem(r, 2, 27, "sun pitch (degrees): must be a finite number, got '.inf'"));
+  EXPECT_TRUE(sceneProblem(r, 2, 43, "sun diameter (degrees): expected a number, got '1e400'"));
+  EXPECT_TRUE(sceneProblem(r, 2, 61, "sun radiance[0]: must be a finite number, got '-.inf'"));
+  EXPECT_TRUE(sceneProblem(r, 3, 20, "shading ambient: must be a finite number, got '.NaN'"));
   EXPECT_EQ(r.problems.size(), 5u);
 }
 
 TEST(SceneYaml, TenMegabyteStringWhereANumberGoesIsAShortProblem) {
   const SceneResult r = sceneFrom("long_value", "sky:\n  sun: {yaw: " + longString(kTenMegabytes) + "}\n");
-  EXPECT_TRUE(sceneProblem(r, 2, 14, "sun yaw (degrees) must be a number, not 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...'"));
+  EXPECT_TRUE(sceneProblem(
+      r, 2, 14,
+      "sun yaw (degrees): expected a number, got 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...'"));
   for (const std::string& p : r.problems) EXPECT_LT(p.size(), 400u);
   EXPECT_LT(r.seconds, 60.0);
 }
@@ -256,20 +259,29 @@ TEST(SceneYaml, DuplicateKeysAreProblemsAtTheSecondOne) {
 
 TEST(SceneYaml, AliasesAreFollowedAndABombIsNotExpanded) {
   const SceneResult undefinedAlias = sceneFrom("undefined_alias", "title: *nothere\n");
-  EXPECT_TRUE(sceneProblem(undefinedAlias, 1, 8, "malformed YAML: the referenced anchor is not defined"));
+  EXPECT_TRUE(
+      sceneProblem(undefinedAlias, 1, 8, "not valid YAML: the referenced anchor is not defined"));
   const SceneResult bomb = sceneFrom("alias_bomb", aliasBomb("", "rooms"));
   EXPECT_TRUE(sceneProblem(bomb, 1, 1, "unknown key 'a0' in the scene"));
-  EXPECT_TRUE(sceneProblem(bomb, 9, 5, "a room must be a map of keys, not a list"));
+  EXPECT_TRUE(sceneProblem(bomb, 9, 5, "a room: expected a mapping, got a list"));
   EXPECT_EQ(bomb.problems.size(), 20u);  // a0..a9 unknown, ten rooms that are lists
   EXPECT_LT(bomb.seconds, 5.0);
   expectAllPlaced(bomb);
 }
 
-TEST(SceneYaml, BinaryGarbageIsMalformedYaml) {
+TEST(SceneYaml, BinaryGarbageIsNotASceneFile) {
   const SceneResult r = sceneFrom("binary", randomBytes(4096, 1));
-  EXPECT_TRUE(sceneProblem(r, 5, 164, "malformed YAML: unknown escape character: V"));
+  EXPECT_TRUE(sceneProblem(r, 1, 1, "not a scene (binary data; expected YAML text)"));
   EXPECT_EQ(r.problems.size(), 1u);
   expectAllPlaced(r);
+  std::string noNul = randomBytes(4096, 1);
+  for (char& c : noNul)
+    if (c == '\0') c = '\x01';
+  // Without a NUL byte it is read as YAML: here a single scalar where the scene's mapping goes.
+  const SceneResult r2 = sceneFrom("binary_no_nul", noNul);
+  EXPECT_TRUE(sceneProblem(r2, 2, 1, "error: the scene: expected a mapping, got '"));
+  EXPECT_EQ(r2.problems.size(), 1u);
+  expectAllPlaced(r2);
 }
 
 TEST(SceneYaml, EmptyFileIsAProblemAtTheStart) {

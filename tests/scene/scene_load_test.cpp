@@ -1,6 +1,7 @@
-// The scene loader: every problem reported with FILE:LINE:COLUMN (1-based), nearest-key
-// suggestions, types and ranges checked, malformed and empty input never crash; the shipped
-// house satisfies the requirements.
+// The scene loader: every problem a Diagnostic "FILE:LINE:COLUMN: error: message" (1-based),
+// with the suggestions tours give (engine/diag), types and ranges checked, malformed, empty and
+// binary input never crash; the shipped house has the rooms, viewpoints and lights the demo
+// needs.
 #include "engine/scene/scene.hpp"
 
 #include <gtest/gtest.h>
@@ -71,19 +72,30 @@ TEST(SceneLoad, MinimalSceneLoadsWithDerivedFaces) {
 
 TEST(SceneLoad, UnknownKeySuggestsTheNearestKnownKey) {
   const auto p = problemsOf("rooms:\n  - id: a\n    minn: [0, 0, 0]\n    max: [1, 1, 1]\n");
-  EXPECT_TRUE(contains(p, "s.yaml:3:5: unknown key 'minn' in room 'a': did you mean 'min'?"))
+  EXPECT_TRUE(
+      contains(p, "s.yaml:3:5: error: unknown key 'minn' in room 'a' (did you mean 'min'?)"))
       << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:2:5: room 'a' needs 'min'")) << joined(p);
+  EXPECT_TRUE(contains(p, "s.yaml:2:5: error: room 'a': missing required key 'min'")) << joined(p);
   EXPECT_EQ(p.size(), 2u) << joined(p);
 }
 
-TEST(SceneLoad, UnknownTopLevelKeyAndFarOffKeysListTheKnownOnes) {
+TEST(SceneLoad, UnknownTopLevelKeyAndAFarOffKeyWithoutSuggestion) {
   const auto p = problemsOf("viewpoint: []\nzzzzzzzzzzzz: 1\n");
   ASSERT_EQ(p.size(), 2u) << joined(p);
-  EXPECT_EQ(p[0], "s.yaml:1:1: unknown key 'viewpoint' in the scene: did you mean 'viewpoints'?");
-  EXPECT_EQ(p[1],
-            "s.yaml:2:1: unknown key 'zzzzzzzzzzzz' in the scene: known: title, sky, shading, "
-            "materials, rooms, objects, viewpoints");
+  EXPECT_EQ(p[0],
+            "s.yaml:1:1: error: unknown key 'viewpoint' in the scene (did you mean 'viewpoints'?)");
+  EXPECT_EQ(p[1], "s.yaml:2:1: error: unknown key 'zzzzzzzzzzzz' in the scene");
+}
+
+// The same typo gets the same suggestion in a scene as in a tour: one edit distance, one rule
+// (case-insensitive, transpositions count one).
+TEST(SceneLoad, SuggestionsFollowTheToursRule) {
+  auto p = problemsOf("TITLE: x\n");
+  ASSERT_EQ(p.size(), 1u) << joined(p);
+  EXPECT_EQ(p[0], "s.yaml:1:1: error: unknown key 'TITLE' in the scene (did you mean 'title'?)");
+  p = problemsOf("sky: {zentih: 1}\n");
+  ASSERT_EQ(p.size(), 1u) << joined(p);
+  EXPECT_EQ(p[0], "s.yaml:1:7: error: unknown key 'zentih' in sky (did you mean 'zenith'?)");
 }
 
 TEST(SceneLoad, WrongTypesAndOutOfRangeValuesAreAllReported) {
@@ -95,19 +107,25 @@ TEST(SceneLoad, WrongTypesAndOutOfRangeValuesAreAllReported) {
       "  - {type: box, min: [0, 0, 0], max: [1, -1, 1]}\n"
       "sky:\n"
       "  sun: {pitch: 95, radiance: -1}\n");
-  EXPECT_TRUE(contains(p, "s.yaml:2:15: material 'm' color (an albedo) component must be in [0, 1], not 2"))
+  EXPECT_TRUE(
+      contains(p, "s.yaml:2:15: error: material 'm' color (an albedo)[0]: 2 is outside [0, 1]"))
       << joined(p);
-  EXPECT_TRUE(contains(
-      p, "s.yaml:2:34: material 'm' texture 'chequer' is not one of the choices: did you mean 'checker'?"))
+  EXPECT_TRUE(
+      contains(p,
+               "s.yaml:2:34: error: material 'm' texture: unknown texture 'chequer' (known: "
+               "solid, checker, brick, grid); did you mean 'checker'?"))
       << joined(p);
-  EXPECT_TRUE(contains(
-      p, "s.yaml:4:28: a sphere center must be a list of three numbers [x, y, z], not a list"))
+  EXPECT_TRUE(contains(p,
+                       "s.yaml:4:28: error: a sphere center: expected a list of three numbers [x, "
+                       "y, z], got a list of 2"))
       << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:4:44: a sphere radius must be a number, not 'big'")) << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:5:38: a box max must exceed min along y")) << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:7:16: sun pitch (degrees) must be in [-90, 90], not 95"))
+  EXPECT_TRUE(contains(p, "s.yaml:4:44: error: a sphere radius: expected a number, got 'big'"))
       << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:7:30: sun radiance must be in [0, 1e+07], not -1")) << joined(p);
+  EXPECT_TRUE(contains(p, "s.yaml:5:38: error: a box max must exceed min along y")) << joined(p);
+  EXPECT_TRUE(contains(p, "s.yaml:7:16: error: sun pitch (degrees): 95 is outside [-90, 90]"))
+      << joined(p);
+  EXPECT_TRUE(contains(p, "s.yaml:7:30: error: sun radiance: -1 is outside [0, 1e+07]"))
+      << joined(p);
   EXPECT_EQ(p.size(), 7u) << joined(p);
 }
 
@@ -122,14 +140,15 @@ TEST(SceneLoad, ReferencesAndNamesAreChecked) {
       "  - {name: Hall, position: [1, 1, 1]}\n"
       "  - {name: b, position: [1, 1, 1]}\n"
       "  - {name: b, position: [1, 1, 1]}\n");
-  EXPECT_TRUE(contains(p, "s.yaml:4:52: room 'a' walls names unknown material 'brik': did you mean 'brick'?"))
+  EXPECT_TRUE(contains(
+      p, "s.yaml:4:52: error: room 'a' walls: unknown material 'brik' (did you mean 'brick'?)"))
       << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:5:10: duplicate room id 'a'")) << joined(p);
+  EXPECT_TRUE(contains(p, "s.yaml:5:10: error: duplicate room id 'a'")) << joined(p);
   EXPECT_TRUE(contains(p,
-                       "s.yaml:7:12: viewpoint name 'Hall' must be lower-case letters, digits, "
-                       "'_' or '-' (it names a file)"))
+                       "s.yaml:7:12: error: viewpoint name 'Hall' must be lower-case letters, "
+                       "digits, '_' or '-' (it names a file)"))
       << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:9:12: duplicate viewpoint name 'b'")) << joined(p);
+  EXPECT_TRUE(contains(p, "s.yaml:9:12: error: duplicate viewpoint name 'b'")) << joined(p);
   EXPECT_EQ(p.size(), 4u) << joined(p);
 }
 
@@ -144,24 +163,28 @@ TEST(SceneLoad, OpeningsMustFitTheirWall) {
       "      - {wall: norht, center: 1, width: 1}\n"
       "      - {wall: south, type: window, center: 2, width: 1, sill: 2, height: 1}\n");
   EXPECT_TRUE(contains(p,
-                       "s.yaml:6:30: an opening of room 'a' spans z 3.3 .. 4.3, outside its "
+                       "s.yaml:6:30: error: an opening of room 'a' spans z 3.3 .. 4.3, outside its "
                        "east wall (0 .. 4)"))
       << joined(p);
   EXPECT_TRUE(contains(p,
-                       "s.yaml:7:16: opening wall 'norht' is not one of the choices: did you mean "
-                       "'north'?"))
+                       "s.yaml:7:16: error: an opening of room 'a' wall: unknown wall 'norht' "
+                       "(known: north, south, east, west); did you mean 'north'?"))
       << joined(p);
   EXPECT_TRUE(contains(p,
-                       "s.yaml:8:9: an opening of room 'a' reaches 3 m above the floor, above the "
-                       "room's height 2.5 m"))
+                       "s.yaml:8:9: error: an opening of room 'a' reaches 3 m above the floor, "
+                       "above the room's height 2.5 m"))
       << joined(p);
   EXPECT_EQ(p.size(), 3u) << joined(p);
 }
 
 TEST(SceneLoad, DuplicateKeysAndNonFiniteNumbers) {
   const auto p = problemsOf("title: a\ntitle: b\nshading: {ambient: .nan}\n");
-  EXPECT_TRUE(contains(p, "s.yaml:2:1: duplicate key 'title' in the scene")) << joined(p);
-  EXPECT_TRUE(contains(p, "s.yaml:3:20: shading ambient must be finite, not .nan")) << joined(p);
+  EXPECT_TRUE(
+      contains(p, "s.yaml:2:1: error: duplicate key 'title' in the scene (first at line 1)"))
+      << joined(p);
+  EXPECT_TRUE(
+      contains(p, "s.yaml:3:20: error: shading ambient: must be a finite number, got '.nan'"))
+      << joined(p);
   EXPECT_EQ(p.size(), 2u) << joined(p);
 }
 
@@ -169,25 +192,25 @@ TEST(SceneLoad, MalformedYamlIsOneProblemWithItsPosition) {
   const auto p = problemsOf("rooms: [a, b\nviewpoints: {\n");
   ASSERT_EQ(p.size(), 1u);
   EXPECT_EQ(p[0].rfind("s.yaml:", 0), 0u) << p[0];
-  EXPECT_NE(p[0].find("malformed YAML"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find(": error: not valid YAML: "), std::string::npos) << p[0];
   // Line and column are numbers, 1-based.
   int line = 0, col = 0;
-  ASSERT_EQ(std::sscanf(p[0].c_str(), "s.yaml:%d:%d:", &line, &col), 2) << p[0];
+  ASSERT_EQ(std::sscanf(p[0].c_str(), "s.yaml:%d:%d: error:", &line, &col), 2) << p[0];
   EXPECT_GE(line, 1);
   EXPECT_GE(col, 1);
 }
 
 TEST(SceneLoad, EmptyAndNonMapDocuments) {
-  EXPECT_EQ(problemsOf(""),
-            std::vector<std::string>{
-                "s.yaml:1:1: empty scene file: expected a map with rooms, objects, viewpoints, ..."});
-  EXPECT_EQ(problemsOf("# only a comment\n"),
-            std::vector<std::string>{
-                "s.yaml:1:1: empty scene file: expected a map with rooms, objects, viewpoints, ..."});
-  EXPECT_EQ(problemsOf("- a\n- b\n"),
-            std::vector<std::string>{"s.yaml:1:1: the scene must be a map of keys, not a list"});
+  const std::vector<std::string> empty{
+      "s.yaml:1:1: error: empty scene file: expected a mapping with rooms, objects, viewpoints, "
+      "..."};
+  EXPECT_EQ(problemsOf(""), empty);
+  EXPECT_EQ(problemsOf("# only a comment\n"), empty);
+  EXPECT_EQ(
+      problemsOf("- a\n- b\n"),
+      std::vector<std::string>{"s.yaml:1:1: error: the scene: expected a mapping, got a list"});
   EXPECT_EQ(problemsOf("rooms: 3\n"),
-            std::vector<std::string>{"s.yaml:1:8: rooms must be a list, not '3'"});
+            std::vector<std::string>{"s.yaml:1:8: error: rooms: expected a list, got '3'"});
 }
 
 TEST(SceneLoad, GarbageNeverCrashes) {
@@ -203,6 +226,11 @@ TEST(SceneLoad, GarbageNeverCrashes) {
     } catch (const SceneError& e) {
       EXPECT_FALSE(e.problems().empty()) << in;
       for (const auto& l : e.problems()) EXPECT_EQ(l.rfind("s.yaml:", 0), 0u) << l;
+      for (const occ::Diagnostic& d : e.diagnostics()) {
+        EXPECT_EQ(d.file, "s.yaml");
+        EXPECT_EQ(d.severity, occ::Severity::Error);
+        EXPECT_FALSE(d.code.empty()) << d.str();
+      }
     }
   }
 }
@@ -213,10 +241,12 @@ TEST(SceneLoad, ErrorMessageHasEveryProblemOnItsOwnLine) {
     FAIL() << "expected a SceneError";
   } catch (const SceneError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "s.yaml:1:1: unknown key 'a' in the scene: known: title, sky, shading, materials, "
-              "rooms, objects, viewpoints\n"
-              "s.yaml:2:1: unknown key 'b' in the scene: known: title, sky, shading, materials, "
-              "rooms, objects, viewpoints");
+              "s.yaml:1:1: error: unknown key 'a' in the scene\n"
+              "s.yaml:2:1: error: unknown key 'b' in the scene");
+    ASSERT_EQ(e.diagnostics().size(), 2u);
+    EXPECT_EQ(e.diagnostics()[1].line, 2);
+    EXPECT_EQ(e.diagnostics()[1].column, 1);
+    EXPECT_EQ(e.diagnostics()[1].code, "unknown-key");
   }
 }
 
@@ -226,13 +256,14 @@ TEST(SceneLoad, MissingFileNamesThePath) {
     occ::loadScene(path);
     FAIL() << "expected a SceneError";
   } catch (const SceneError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": cannot open scene file");
+    EXPECT_EQ(std::string(e.what()), path + ": error: no such file");
   }
   try {
     occ::loadScene(OCC_TEST_TMP);
     FAIL() << "expected a SceneError";
   } catch (const SceneError& e) {
-    EXPECT_EQ(std::string(e.what()), std::string(OCC_TEST_TMP) + ": is a directory, not a scene file");
+    EXPECT_EQ(std::string(e.what()),
+              std::string(OCC_TEST_TMP) + ": error: is a directory, expected a scene file");
   }
 }
 
@@ -247,7 +278,17 @@ TEST(SceneLoad, FileProblemsNameTheFile) {
     FAIL() << "expected a SceneError";
   } catch (const SceneError& e) {
     EXPECT_EQ(std::string(e.what()),
-              path + ":5:12: room 'x' floor names unknown material 'nothing': known: default");
+              path + ":5:12: error: room 'x' floor: unknown material 'nothing'");
+  }
+  // A binary file is not parsed as YAML.
+  const std::string bin = std::string(OCC_TEST_TMP) + "/scene_load_binary.yaml";
+  std::ofstream(bin, std::ios::binary) << std::string("rooms:\0\x01", 8);
+  try {
+    occ::loadScene(bin);
+    FAIL() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              bin + ":1:1: error: not a scene (binary data; expected YAML text)");
   }
 }
 

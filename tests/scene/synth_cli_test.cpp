@@ -103,7 +103,8 @@ TEST_F(SynthCli, SceneProblemsExitOneWithPositions) {
   std::ofstream(testDir() + "/bad.yaml") << "rooms:\n  - id: r\n    mni: [0, 0, 0]\n";
   const Result r = occ("synth '" + testDir() + "/bad.yaml' '" + testDir() + "/x'");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find(testDir() + "/bad.yaml:3:5: unknown key 'mni' in room 'r': did you mean 'min'?"),
+  EXPECT_NE(r.err.find(testDir() +
+                       "/bad.yaml:3:5: error: unknown key 'mni' in room 'r' (did you mean 'min'?)"),
             std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("occ synth: " + testDir() + "/bad.yaml: 3 problems in the scene file"),
