@@ -1,7 +1,8 @@
-// Getting maps in and out of every layout: image input (any equirectangular image OpenImageIO
-// reads, or an OCC map), antialiased energy-preserving resampling between layouts, guard-band
-// filling, the half/float choice, the NaN/Inf/negative policy and the statistics `occ info`
-// prints. docs/map-format.md documents the policies.
+// Getting maps in and out of every layout: image input (any equirectangular image engine/io
+// reads, or an OCC map: input.cpp), antialiased energy-preserving resampling between layouts
+// (resample.cpp, resample_source.*), guard-band filling (guard.cpp), the half/float choice and
+// the NaN/Inf/negative policy (policy.cpp) and the statistics `occ info` prints (map_stats.cpp).
+// docs/map-format.md documents the policies.
 #pragma once
 
 #include "engine/maps/env_map.hpp"

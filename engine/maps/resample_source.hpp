@@ -1,0 +1,133 @@
+// The source side of the resampler (engine/maps/resample.cpp): the levels it samples (the source
+// image and, for a latlong source, copies box-filtered along x for the polar caps) and one
+// bilinear tap of a level in SSE lanes. Internal to the maps module.
+#pragma once
+
+#include "engine/maps/env_map.hpp"
+
+#include <immintrin.h>  // SSE (the x86-64 baseline): a texel tap in one register
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace occ::detail {
+
+// One level of the source: the source image itself (level 0) or, for a latlong source, a copy
+// with its columns box-filtered 2^l : 1 (a "rip map" in x only). Latlong rows near the poles hold
+// many texels for a small solid angle, so a texel of the destination covers many of them along x
+// and few along y; on the level where its footprint is about as wide as high a few taps suffice.
+// Only the polar caps need a coarser level, so level l holds only the `cap` rows nearest each
+// pole (rows [0, cap) and [h - cap, h)); level 0 holds every row (cap = h). Pixel coordinates of
+// level 0 become x' = x / 2^l on level l (rows are unchanged).
+//
+// A latlong source has no guard band (wrap = true): taps wrap its columns and continue over the
+// poles (row -1 is row 0 half a turn round), so conversion never copies the source. Any other
+// source has a guard band of at least 2 texels that toPixel stays inside: there taps clamp, which
+// never changes a tap of a valid direction and only makes a wrong coordinate harmless.
+struct SourceLevel {
+  const float* top;     // row 0
+  const float* bottom;  // row h - cap (== top + (h - cap) * stride for a full level)
+  int w = 0, h = 0, cap = 0;
+  std::size_t stride = 0;  // floats per row
+  double xScale = 1.0;
+  bool wrap = false;
+
+  bool full() const { return cap >= h; }
+  const float* row(int r) const {
+    return r < cap ? top + std::size_t(r) * stride : bottom + std::size_t(r - (h - cap)) * stride;
+  }
+  // Whether rows [r0, r1] are all stored (inside one cap or a full level).
+  bool holdsRows(double r0, double r1) const {
+    return full() || r1 < double(cap) || r0 >= double(h - cap);
+  }
+  // A texel at any integer position: wrapped over the seam and the poles, or clamped.
+  const float* texel(int i, int j) const {
+    if (wrap) {
+      if (j < 0) j = -1 - j, i += w / 2;
+      if (j >= h) j = 2 * h - 1 - j, i += w / 2;
+      j = std::clamp(j, 0, h - 1);
+      i = ((i % w) + w) % w;
+    } else {
+      i = std::clamp(i, 0, w - 1);
+      j = std::clamp(j, 0, h - 1);
+    }
+    return row(j) + std::size_t(i) * 3;
+  }
+};
+
+// Texels are 3 floats; the fast paths load 4 (one SSE register, the 4th lane is the next texel's
+// red and is ignored), so they only run where one more float follows within the row.
+inline __m128 load3(const float* t) {
+  return _mm_loadu_ps(t);
+}
+inline __m128 load3Safe(const float* t) {
+  return _mm_setr_ps(t[0], t[1], t[2], 0.0f);
+}
+inline void store3(float* o, __m128 v) {
+  alignas(16) float f[4];
+  _mm_store_ps(f, v);
+  o[0] = f[0], o[1] = f[1], o[2] = f[2];
+}
+inline __m128 madd(__m128 a, float w, __m128 acc) {
+  return _mm_add_ps(acc, _mm_mul_ps(a, _mm_set1_ps(w)));
+}
+
+// Tap coordinates (texel centres at +0.5, already shifted by -0.5) are clamped first, so that NaN
+// lands on the lower bound and the integer conversion is always defined: rows to [-2, h + 2];
+// columns of a wrapping source to one turn either side (Resampler::unwrap moves positions by
+// whole turns), otherwise to [-2, w + 2]. max first: maxps returns its second operand for NaN.
+inline void clampCoords(const SourceLevel& s, __m128& x, __m128& y) {
+  const float w = float(s.w);
+  x = _mm_min_ps(_mm_max_ps(x, _mm_set1_ps(s.wrap ? -w - 2.0f : -2.0f)),
+                 _mm_set1_ps(s.wrap ? 2.0f * w + 2.0f : w + 2.0f));
+  y = _mm_min_ps(_mm_max_ps(y, _mm_set1_ps(-2.0f)), _mm_set1_ps(float(s.h) + 2.0f));
+}
+
+// The 2 x 2 texels from (i, j): p, p1 (row j), q, q1 (row j + 1), with 4-float loads inside the
+// image, through SourceLevel::texel across the seam, a pole or the border.
+inline void texels2x2(const SourceLevel& s, int i, int j, __m128 t[4]) {
+  if (i >= 0 && j >= 0 && i + 2 < s.w && j + 1 < s.h) {
+    const float* a = s.row(j) + std::size_t(i) * 3;
+    const float* b = s.row(j + 1) + std::size_t(i) * 3;
+    t[0] = load3(a), t[1] = load3(a + 3), t[2] = load3(b), t[3] = load3(b + 3);
+  } else {
+    t[0] = load3Safe(s.texel(i, j)), t[1] = load3Safe(s.texel(i + 1, j));
+    t[2] = load3Safe(s.texel(i, j + 1)), t[3] = load3Safe(s.texel(i + 1, j + 1));
+  }
+}
+
+// One bilinear tap at continuous pixel coordinates (texel centres at +0.5), in SSE lanes (the
+// clamps above are what make NaN harmless).
+inline __m128 tap(const SourceLevel& s, float px, float py) {
+  __m128 x = _mm_set1_ps(px - 0.5f), y = _mm_set1_ps(py - 0.5f);
+  clampCoords(s, x, y);
+  // floor with SSE2: truncate, then step down where that rounded up (negative fractions).
+  __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
+  ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
+  iy = _mm_add_epi32(iy, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(iy), y)));
+  const float fx = _mm_cvtss_f32(_mm_sub_ps(x, _mm_cvtepi32_ps(ix)));
+  const float fy = _mm_cvtss_f32(_mm_sub_ps(y, _mm_cvtepi32_ps(iy)));
+  __m128 t[4];
+  texels2x2(s, _mm_cvtsi128_si32(ix), _mm_cvtsi128_si32(iy), t);
+  __m128 acc = _mm_mul_ps(t[0], _mm_set1_ps((1 - fx) * (1 - fy)));
+  acc = madd(t[1], fx * (1 - fy), acc);
+  acc = madd(t[2], (1 - fx) * fy, acc);
+  return madd(t[3], fx * fy, acc);
+}
+
+// The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
+// the one below (while that count is even and at least 32) and keeps the rows of the polar caps
+// where a destination texel can be more than about 1.5 * 2^l times wider than high in source
+// texels (cos(latitude) <= 1.5 / 2^l, plus two rows): the only rows levelFor can pick it for.
+// They are stored in `scratch` when it is large enough (convert lends the part of the output
+// that is filled last, whose pages are faulted in anyway: fresh pages are what the levels
+// cost on a virtual machine), else in a buffer of their own.
+struct RipLevels {
+  TexelBuffer own;
+  std::vector<SourceLevel> levels;  // level 0 (the source) first
+};
+
+RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratchFloats);
+
+}  // namespace occ::detail
