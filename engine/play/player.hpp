@@ -1,5 +1,6 @@
 // Plays a script (engine/play/script.hpp) in a tour session: the step runner shared by `occ play`
-// (headless, step by step) and `occ view --script` (one frame at a time, in a window).
+// (headless, step by step) and `occ view --script` (one frame at a time, in a window). What each
+// step does is its entry in the step table (engine/play/steps.hpp).
 //
 // Deterministic: playback time advances only in fixed steps of 1 / fps (Session::advance), and
 // before every render the player waits for every map on screen, so a frame never depends on how
@@ -15,6 +16,7 @@
 #include "engine/tour/tour.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -22,6 +24,10 @@
 #include <vector>
 
 namespace occ {
+
+namespace detail {
+class StepRun;  // steps.hpp: what a running step works on
+}
 
 // Playing cannot start: the tour or one of its maps does not load. The message names the file
 // (and line) concerned, one problem a line.
@@ -109,6 +115,7 @@ class Player {
   const std::vector<SnapshotImage>& snapshots() const { return snapshots_; }
 
  private:
+  friend class detail::StepRun;
   void begin();
   void frameOfStep();
   StepResult finish();
@@ -132,8 +139,9 @@ class Player {
   bool stopped_ = false;  // after a fatal step
   StepResult pending_;    // the current step's result while it runs
   ProgressFn progress_;
-  // The goal of a blocking look/zoom, landed on exactly when its frames are done.
-  std::optional<Camera> landing_;
+  // Set by a step to run when its frames are done: a blocking look or zoom lands exactly on its
+  // goal.
+  std::function<void()> landing_;
 };
 
 }  // namespace occ

@@ -1,24 +1,26 @@
 #include "engine/play/script.hpp"
 
-#include "engine/diag/yaml_checker.hpp"
+#include "engine/play/script_parser.hpp"
+#include "engine/play/steps.hpp"
 #include "engine/tour/tour.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <map>
-#include <set>
 
 namespace fs = std::filesystem;
 
 namespace occ {
 
 const std::vector<std::string>& stepNames() {
-  static const std::vector<std::string> names{"look",   "zoom", "snapshot", "click",
-                                              "follow", "wait", "goto",     "record",
-                                              "expect", "expect_pixel", "expect_image"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const detail::StepKind& k : detail::stepKinds()) n.emplace_back(k.name);
+    return n;
+  }();
   return names;
 }
 
@@ -26,528 +28,301 @@ std::string stepPlace(const Script& script, const Step& step) {
   return placeText(script.file, step.mark);
 }
 
+namespace detail {
+
 namespace {
 
 constexpr int kMaxSize = 16384;
 const std::vector<std::string> kQualities{"fast", "balanced", "accurate"};
 
-// Where a step uses a node or hotspot id, to check once the tour's graph is known.
-struct IdUse {
-  std::string id;
-  SourceMark mark;
-  std::string what;
-};
+}  // namespace
 
-class Parser : public YamlChecker {
- public:
-  explicit Parser(std::string file) : YamlChecker(std::move(file)) {}
+// A path of the script, against the script's folder as the script's own path names it.
+std::string ScriptParser::resolve(const std::string& p) const {
+  fs::path path(p);
+  if (path.is_relative()) path = fs::path(file_).parent_path() / path;
+  return path.lexically_normal().string();
+}
 
-  // A path of the script, against the script's folder as the script's own path names it.
-  std::string resolve(const std::string& p) const {
-    fs::path path(p);
-    if (path.is_relative()) path = fs::path(file_).parent_path() / path;
-    return path.lexically_normal().string();
-  }
-
-  std::vector<IdUse> nodeUses, hotspotUses;
-
-  std::optional<double> duration(const YAML::Node& n, const std::string& what) {
-    auto d = number(n, what);
-    if (d && *d < 0.0) {
-      error(markOf(n), "range", what + ": " + fmtNum(*d) + " is negative (seconds)");
-      return std::nullopt;
-    }
-    return d;
-  }
-
-  std::optional<int> integer(const YAML::Node& n, const std::string& what, int lo, int hi) {
-    auto v = number(n, what);
-    if (!v) return std::nullopt;
-    if (*v != std::floor(*v)) {
-      error(markOf(n), "type", what + ": expected a whole number, got " + describe(n));
-      return std::nullopt;
-    }
-    if (*v < lo || *v > hi) {
-      error(markOf(n), "range",
-            what + ": " + fmtNum(*v) + " is outside [" + std::to_string(lo) + ", " +
-                std::to_string(hi) + "]");
-      return std::nullopt;
-    }
-    return int(*v);
-  }
-
-  std::optional<bool> boolean(const YAML::Node& n, const std::string& what) {
-    if (n.IsScalar()) {
-      try {
-        return n.as<bool>();
-      } catch (const YAML::Exception&) {
-      }
-    }
-    error(markOf(n), "type", what + ": expected true or false, got " + describe(n));
+std::optional<double> ScriptParser::duration(const YAML::Node& n, const std::string& what) {
+  auto d = number(n, what);
+  if (d && *d < 0.0) {
+    error(markOf(n), "range", what + ": " + fmtNum(*d) + " is negative (seconds)");
     return std::nullopt;
   }
+  return d;
+}
 
-  // A list of exactly `count` numbers.
-  std::optional<std::vector<double>> numbers(const YAML::Node& n, const std::string& what,
-                                             size_t count, const std::string& shape) {
-    if (!n.IsSequence() || n.size() != count) {
-      error(markOf(n), "type",
-            what + ": expected " + shape + ", got " +
-                (n.IsSequence() ? "a list of " + std::to_string(n.size()) : describe(n)));
-      return std::nullopt;
-    }
-    std::vector<double> out;
-    bool ok = true;
-    for (size_t i = 0; i < count; ++i) {
-      auto v = number(n[i], what);
-      if (v) out.push_back(*v);
-      else ok = false;
-    }
-    if (!ok) return std::nullopt;
-    return out;
+std::optional<int> ScriptParser::integer(const YAML::Node& n, const std::string& what, int lo,
+                                         int hi) {
+  auto v = number(n, what);
+  if (!v) return std::nullopt;
+  if (*v != std::floor(*v)) {
+    error(markOf(n), "type", what + ": expected a whole number, got " + describe(n));
+    return std::nullopt;
   }
-
-  // A pixel [x, y] inside the script's size.
-  std::optional<std::pair<int, int>> pixel(const YAML::Node& n, const std::string& what) {
-    if (!n.IsSequence() || n.size() != 2) {
-      error(markOf(n), "type",
-            what + ": expected a pixel [x, y], got " +
-                (n.IsSequence() ? "a list of " + std::to_string(n.size()) : describe(n)));
-      return std::nullopt;
-    }
-    auto x = integer(n[0], what + " x", 0, width_ - 1);
-    auto y = integer(n[1], what + " y", 0, height_ - 1);
-    if (!x || !y) return std::nullopt;
-    return std::make_pair(*x, *y);
+  if (*v < lo || *v > hi) {
+    error(markOf(n), "range",
+          what + ": " + fmtNum(*v) + " is outside [" + std::to_string(lo) + ", " +
+              std::to_string(hi) + "]");
+    return std::nullopt;
   }
+  return int(*v);
+}
 
-  // An output path: relative, inside the output folder, .png or .exr.
-  bool outputPath(const std::string& p, SourceMark m, const std::string& what) {
-    const fs::path path(p);
-    if (path.is_absolute()) {
-      error(m, "path", what + ": '" + p + "' is absolute; outputs are relative to --out");
+std::optional<bool> ScriptParser::boolean(const YAML::Node& n, const std::string& what) {
+  if (n.IsScalar()) {
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+    }
+  }
+  error(markOf(n), "type", what + ": expected true or false, got " + describe(n));
+  return std::nullopt;
+}
+
+// A pixel [x, y] inside the script's size.
+std::optional<std::pair<int, int>> ScriptParser::pixel(const YAML::Node& n,
+                                                       const std::string& what) {
+  if (!n.IsSequence() || n.size() != 2) {
+    error(markOf(n), "type",
+          what + ": expected a pixel [x, y], got " +
+              (n.IsSequence() ? "a list of " + std::to_string(n.size()) : describe(n)));
+    return std::nullopt;
+  }
+  auto x = integer(n[0], what + " x", 0, width_ - 1);
+  auto y = integer(n[1], what + " y", 0, height_ - 1);
+  if (!x || !y) return std::nullopt;
+  return std::make_pair(*x, *y);
+}
+
+// An output path: relative, inside the output folder, .png or .exr.
+bool ScriptParser::outputPath(const std::string& p, SourceMark m, const std::string& what) {
+  const fs::path path(p);
+  if (path.is_absolute()) {
+    error(m, "path", what + ": '" + p + "' is absolute; outputs are relative to --out");
+    return false;
+  }
+  const fs::path norm = path.lexically_normal();
+  if (!norm.empty() && *norm.begin() == "..") {
+    error(m, "path", what + ": '" + p + "' leaves the output folder");
+    return false;
+  }
+  const std::string ext = path.extension().string();
+  if (ext != ".png" && ext != ".exr") {
+    error(m, "path", what + ": '" + p + "' must end in .png (tone-mapped) or .exr (linear HDR)");
+    return false;
+  }
+  return true;
+}
+
+void ScriptParser::claimOutput(const std::string& p, SourceMark m, const std::string& what) {
+  const std::string key = fs::path(p).lexically_normal().string();
+  if (auto it = outputs_.find(key); it != outputs_.end()) {
+    error(m, "duplicate-output",
+          what + ": '" + p + "' is also written by the step at line " +
+              std::to_string(it->second.line));
+    return;
+  }
+  outputs_[key] = m;
+}
+
+std::optional<std::pair<double, double>> ScriptParser::range(const YAML::Node& n,
+                                                             const std::string& what, bool arc) {
+  auto v = numbers(n, what, 2, arc ? "an arc [from, to]" : "a range [min, max]");
+  if (!v) return std::nullopt;
+  const double a = (*v)[0], b = (*v)[1];
+  if (arc) {
+    // Stored as in tours: from in (-180, 180] and to = from + the arc's length in [0, 360].
+    const double span = b - a;
+    if (span >= 360.0) return std::make_pair(-180.0, 180.0);
+    double len = std::fmod(span, 360.0);
+    if (len < 0.0) len += 360.0;
+    const double from = wrapDegrees(a);
+    return std::make_pair(from, from + len);
+  }
+  if (a > b) {
+    error(markOf(n), "range", what + ": [" + fmtNum(a) + ", " + fmtNum(b) + "] has min > max");
+    return std::nullopt;
+  }
+  return std::make_pair(a, b);
+}
+
+// One printf integer conversion (%d, %4d, %04d), any other '%' doubled.
+bool ScriptParser::framePattern(const std::string& p, SourceMark m, const std::string& what) {
+  int conversions = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p[i] != '%') continue;
+    if (i + 1 < p.size() && p[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    size_t j = i + 1;
+    while (j < p.size() && std::isdigit((unsigned char)p[j])) ++j;
+    if (j >= p.size() || p[j] != 'd' || j - i - 1 > 2) {
+      error(m, "pattern", what + ": '" + p + "': only %d, %Nd or %0Nd (N < 100) may follow '%'");
       return false;
     }
-    const fs::path norm = path.lexically_normal();
-    if (!norm.empty() && *norm.begin() == "..") {
-      error(m, "path", what + ": '" + p + "' leaves the output folder");
-      return false;
-    }
-    const std::string ext = path.extension().string();
-    if (ext != ".png" && ext != ".exr") {
-      error(m, "path",
-            what + ": '" + p + "' must end in .png (tone-mapped) or .exr (linear HDR)");
-      return false;
-    }
-    return true;
+    ++conversions;
+    i = j;
   }
-
-  void claimOutput(const std::string& p, SourceMark m, const std::string& what) {
-    const std::string key = fs::path(p).lexically_normal().string();
-    if (auto it = outputs_.find(key); it != outputs_.end()) {
-      error(m, "duplicate-output",
-            what + ": '" + p + "' is also written by the step at line " +
-                std::to_string(it->second.line));
-      return;
-    }
-    outputs_[key] = m;
+  if (conversions != 1) {
+    error(m, "pattern",
+          what + ": '" + p + "' needs exactly one frame number such as %04d, has " +
+              std::to_string(conversions));
+    return false;
   }
+  return true;
+}
 
-  std::optional<std::pair<double, double>> range(const YAML::Node& n, const std::string& what,
-                                                 bool arc) {
-    auto v = numbers(n, what, 2, arc ? "an arc [from, to]" : "a range [min, max]");
-    if (!v) return std::nullopt;
-    const double a = (*v)[0], b = (*v)[1];
-    if (arc) {
-      // Stored as in tours: from in (-180, 180] and to = from + the arc's length in [0, 360].
-      const double span = b - a;
-      if (span >= 360.0) return std::make_pair(-180.0, 180.0);
-      double len = std::fmod(span, 360.0);
-      if (len < 0.0) len += 360.0;
-      const double from = wrapDegrees(a);
-      return std::make_pair(from, from + len);
+Step ScriptParser::step(const YAML::Node& n, const std::string& where) {
+  Step s;
+  s.mark = markOf(n);
+  if (!n.IsMap() || n.size() != 1) {
+    if (n.IsMap() && n.size() > 1) {
+      std::string keys;
+      for (auto it = n.begin(); it != n.end(); ++it)
+        keys += (keys.empty() ? "" : ", ") + (it->first.IsScalar() ? it->first.Scalar() : "?");
+      error(s.mark, "step",
+            where + ": a step has one action, got " + std::to_string(n.size()) + " (" + keys +
+                "); write each as its own '- ' item");
+    } else if (n.IsScalar() &&
+               std::find(stepNames().begin(), stepNames().end(), n.Scalar()) != stepNames().end()) {
+      error(s.mark, "step",
+            where + ": '" + n.Scalar() + "' needs a value ('" + n.Scalar() + ": ...')");
+    } else {
+      error(s.mark, "step",
+            where + ": expected a step such as 'look: {yaw: 90}', got " + describe(n));
     }
-    if (a > b) {
-      error(markOf(n), "range", what + ": [" + fmtNum(a) + ", " + fmtNum(b) + "] has min > max");
-      return std::nullopt;
-    }
-    return std::make_pair(a, b);
-  }
-
-  Step step(const YAML::Node& n, const std::string& where) {
-    Step s;
-    s.mark = markOf(n);
-    if (!n.IsMap() || n.size() != 1) {
-      if (n.IsMap() && n.size() > 1) {
-        std::string keys;
-        for (auto it = n.begin(); it != n.end(); ++it)
-          keys += (keys.empty() ? "" : ", ") + (it->first.IsScalar() ? it->first.Scalar() : "?");
-        error(s.mark, "step", where + ": a step has one action, got " + std::to_string(n.size()) +
-                                  " (" + keys + "); write each as its own '- ' item");
-      } else if (n.IsScalar() && std::find(stepNames().begin(), stepNames().end(), n.Scalar()) !=
-                                     stepNames().end()) {
-        error(s.mark, "step", where + ": '" + n.Scalar() + "' needs a value ('" + n.Scalar() +
-                                  ": ...')");
-      } else {
-        error(s.mark, "step",
-              where + ": expected a step such as 'look: {yaw: 90}', got " + describe(n));
-      }
-      s.name.clear();
-      return s;
-    }
-    const auto it = n.begin();
-    const YAML::Node key = it->first, v = it->second;
-    s.mark = markOf(key);
-    if (!key.IsScalar()) {
-      error(s.mark, "step", where + ": a step's name must be a word, got " + describe(key));
-      return s;
-    }
-    const std::string name = key.Scalar();
-    const auto& names = stepNames();
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
-      error(s.mark, "unknown-step",
-            where + ": unknown step '" + name + "'" + didYouMean(name, names));
-      return s;
-    }
-    const std::string w = where + " (" + name + ")";
-    bool ok = true;
-    auto need = [&](bool has, const std::string& k) {
-      if (!has) {
-        error(markOf(v), "missing", w + ": missing required key '" + k + "'");
-        ok = false;
-      }
-    };
-    if (name == "look") {
-      LookStep l;
-      if (!expectMap(v, w)) return s;
-      for (const auto& e : entries(v, {"yaw", "pitch", "duration", "async"}, w)) {
-        if (e.key == "yaw") (l.yaw = number(e.value, w + ".yaw")) || (ok = false);
-        if (e.key == "pitch") (l.pitch = numberIn(e.value, w + ".pitch", -90, 90)) || (ok = false);
-        if (e.key == "duration") {
-          auto d = duration(e.value, w + ".duration");
-          if (d) l.duration = *d; else ok = false;
-        }
-        if (e.key == "async") {
-          auto b = boolean(e.value, w + ".async");
-          if (b) l.async = *b; else ok = false;
-        }
-      }
-      if (ok && !l.yaw && !l.pitch) need(false, "yaw' or 'pitch");
-      s.action = l;
-    } else if (name == "zoom") {
-      ZoomStep z;
-      if (!expectMap(v, w)) return s;
-      bool hasFov = false;
-      for (const auto& e : entries(v, {"fov", "duration", "async"}, w)) {
-        if (e.key == "fov") {
-          hasFov = true;
-          auto f = numberIn(e.value, w + ".fov", 0.0, 179.9, true);
-          if (f) z.fov = *f; else ok = false;
-        }
-        if (e.key == "duration") {
-          auto d = duration(e.value, w + ".duration");
-          if (d) z.duration = *d; else ok = false;
-        }
-        if (e.key == "async") {
-          auto b = boolean(e.value, w + ".async");
-          if (b) z.async = *b; else ok = false;
-        }
-      }
-      need(hasFov, "fov");
-      s.action = z;
-    } else if (name == "snapshot") {
-      auto p = string(v, w);
-      if (!p || !outputPath(*p, markOf(v), w)) return s;
-      claimOutput(*p, markOf(v), w);
-      s.action = SnapshotStep{*p};
-    } else if (name == "click") {
-      auto p = pixel(v, w);
-      if (!p) return s;
-      s.action = ClickStep{p->first, p->second};
-    } else if (name == "follow") {
-      auto h = string(v, w);
-      if (!h) return s;
-      hotspotUses.push_back({*h, markOf(v), w});
-      s.action = FollowStep{*h};
-    } else if (name == "wait") {
-      auto d = duration(v, w);
-      if (!d) return s;
-      s.action = WaitStep{*d};
-    } else if (name == "goto") {
-      auto id = string(v, w);
-      if (!id) return s;
-      nodeUses.push_back({*id, markOf(v), w});
-      s.action = GotoStep{*id};
-    } else if (name == "record") {
-      RecordStep r;
-      if (!expectMap(v, w)) return s;
-      bool hasDuration = false, hasTo = false;
-      for (const auto& e : entries(v, {"duration", "to"}, w)) {
-        if (e.key == "duration") {
-          hasDuration = true;
-          auto d = duration(e.value, w + ".duration");
-          if (d) r.duration = *d; else ok = false;
-        }
-        if (e.key == "to") {
-          hasTo = true;
-          auto p = string(e.value, w + ".to");
-          if (!p || !framePattern(*p, markOf(e.value), w + ".to") ||
-              !outputPath(*p, markOf(e.value), w + ".to")) {
-            ok = false;
-            continue;
-          }
-          claimOutput(*p, markOf(e.value), w + ".to");
-          r.pattern = *p;
-        }
-      }
-      need(hasDuration, "duration");
-      need(hasTo, "to");
-      s.action = r;
-    } else if (name == "expect") {
-      ExpectStep x;
-      if (!expectMap(v, w)) return s;
-      bool any = false;
-      for (const auto& e : entries(v, {"node", "yaw", "pitch", "fov", "in_transition", "selected",
-                                       "visible"},
-                                   w)) {
-        any = true;
-        if (e.key == "node") {
-          x.node = string(e.value, w + ".node");
-          if (x.node) nodeUses.push_back({*x.node, markOf(e.value), w + ".node"});
-          else ok = false;
-        } else if (e.key == "yaw") {
-          (x.yaw = range(e.value, w + ".yaw", true)) || (ok = false);
-        } else if (e.key == "pitch") {
-          (x.pitch = range(e.value, w + ".pitch", false)) || (ok = false);
-        } else if (e.key == "fov") {
-          (x.fov = range(e.value, w + ".fov", false)) || (ok = false);
-        } else if (e.key == "in_transition") {
-          (x.inTransition = boolean(e.value, w + ".in_transition")) || (ok = false);
-        } else if (e.key == "selected") {
-          // `selected: null` (or ~) asserts that nothing is selected.
-          if (e.value.IsNull()) {
-            x.selected = std::string();
-          } else if (auto id = string(e.value, w + ".selected")) {
-            x.selected = *id;
-            hotspotUses.push_back({*id, markOf(e.value), w + ".selected"});
-          } else {
-            ok = false;
-          }
-        } else if (e.key == "visible") {
-          if (!e.value.IsSequence()) {
-            error(markOf(e.value), "type",
-                  w + ".visible: expected a list of hotspot ids, got " + describe(e.value));
-            ok = false;
-            continue;
-          }
-          for (size_t i = 0; i < e.value.size(); ++i) {
-            auto id = string(e.value[i], w + ".visible");
-            if (!id) { ok = false; continue; }
-            x.visible.push_back(*id);
-            hotspotUses.push_back({*id, markOf(e.value[i]), w + ".visible"});
-          }
-        }
-      }
-      if (!any) {
-        error(markOf(v), "missing",
-              w + ": expects nothing (give node, yaw, pitch, fov, in_transition, selected or "
-                  "visible)");
-        ok = false;
-      }
-      s.action = x;
-    } else if (name == "expect_pixel") {
-      ExpectPixelStep x;
-      if (!expectMap(v, w)) return s;
-      bool hasAt = false, hasRgb = false, hasTol = false;
-      for (const auto& e : entries(v, {"at", "rgb", "tolerance"}, w)) {
-        if (e.key == "at") {
-          hasAt = true;
-          auto p = pixel(e.value, w + ".at");
-          if (p) x.x = p->first, x.y = p->second;
-          else ok = false;
-        } else if (e.key == "rgb") {
-          hasRgb = true;
-          auto c = numbers(e.value, w + ".rgb", 3, "a colour [r, g, b] (linear)");
-          if (c) x.rgb = {(*c)[0], (*c)[1], (*c)[2]};
-          else ok = false;
-        } else {
-          hasTol = true;
-          auto t = numberIn(e.value, w + ".tolerance", 0.0, 1e30);
-          if (t) x.tolerance = *t; else ok = false;
-        }
-      }
-      need(hasAt, "at");
-      need(hasRgb, "rgb");
-      need(hasTol, "tolerance");
-      s.action = x;
-    } else if (name == "expect_image") {
-      ExpectImageStep x;
-      if (!expectMap(v, w)) return s;
-      bool hasGolden = false, hasRmse = false;
-      for (const auto& e : entries(v, {"golden", "max_rmse"}, w)) {
-        if (e.key == "golden") {
-          hasGolden = true;
-          auto p = string(e.value, w + ".golden");
-          if (!p) { ok = false; continue; }
-          if (fs::path(*p).extension() != ".exr") {
-            error(markOf(e.value), "path", w + ".golden: '" + *p + "' must be an .exr (linear HDR)");
-            ok = false;
-            continue;
-          }
-          x.goldenAsWritten = *p;
-          x.golden = resolve(*p);
-        } else {
-          hasRmse = true;
-          auto r = numberIn(e.value, w + ".max_rmse", 0.0, 1.0);
-          if (r) x.maxRmse = *r; else ok = false;
-        }
-      }
-      need(hasGolden, "golden");
-      need(hasRmse, "max_rmse");
-      s.action = x;
-    }
-    s.name = ok ? name : "";
+    s.name.clear();
     return s;
   }
-
-  // One printf integer conversion (%d, %4d, %04d), any other '%' doubled.
-  bool framePattern(const std::string& p, SourceMark m, const std::string& what) {
-    int conversions = 0;
-    for (size_t i = 0; i < p.size(); ++i) {
-      if (p[i] != '%') continue;
-      if (i + 1 < p.size() && p[i + 1] == '%') {
-        ++i;
-        continue;
-      }
-      size_t j = i + 1;
-      while (j < p.size() && std::isdigit((unsigned char)p[j])) ++j;
-      if (j >= p.size() || p[j] != 'd' || j - i - 1 > 2) {
-        error(m, "pattern",
-              what + ": '" + p + "': only %d, %Nd or %0Nd (N < 100) may follow '%'");
-        return false;
-      }
-      ++conversions;
-      i = j;
-    }
-    if (conversions != 1) {
-      error(m, "pattern",
-            what + ": '" + p + "' needs exactly one frame number such as %04d, has " +
-                std::to_string(conversions));
-      return false;
-    }
-    return true;
+  const auto it = n.begin();
+  const YAML::Node key = it->first, v = it->second;
+  s.mark = markOf(key);
+  if (!key.IsScalar()) {
+    error(s.mark, "step", where + ": a step's name must be a word, got " + describe(key));
+    return s;
   }
+  const std::string name = key.Scalar();
+  const StepKind* kind = findStepKind(name);
+  if (!kind) {
+    error(s.mark, "unknown-step",
+          where + ": unknown step '" + name + "'" + didYouMean(name, stepNames()));
+    return s;
+  }
+  const std::string w = where + " (" + name + ")";
+  // A step whose value is a mapping has its keys checked here, against its entry's.
+  std::vector<Entry> entries;
+  if (!kind->keys.empty()) {
+    if (!expectMap(v, w)) return s;
+    entries = this->entries(v, kind->keys, w);
+  }
+  std::optional<StepAction> action = kind->parse(*this, StepInput{v, entries, w});
+  if (!action) return s;
+  s.action = std::move(*action);
+  s.name = name;
+  return s;
+}
 
-  Script script(const YAML::Node& root, const fs::path& dir) {
-    Script sc;
-    sc.file = file_;
-    sc.dir = dir.string();
-    dir_ = dir;
-    if (root.IsNull()) {
-      error({1, 1}, "empty", "empty script (expected a mapping with 'occ_script', 'tour' and 'steps')");
-      return sc;
-    }
-    if (!root.IsMap()) {
-      error(markOf(root), "type",
-            "a script is a mapping with 'occ_script', 'tour' and 'steps', got " + describe(root));
-      return sc;
-    }
-    bool hasVersion = false, hasTour = false, hasSteps = false;
-    YAML::Node steps;
-    SourceMark stepsMark;
-    // Size first: pixel coordinates in steps are checked against it.
-    if (const YAML::Node size = root["size"]; size) {
-      if (auto v = numbers(size, "size", 2, "[width, height] in pixels")) {
-        auto w = integer(size[0], "size width", 1, kMaxSize);
-        auto h = integer(size[1], "size height", 1, kMaxSize);
-        if (w && h) sc.width = *w, sc.height = *h;
-      }
-    }
-    width_ = sc.width;
-    height_ = sc.height;
-    for (const auto& e : entries(root, {"occ_script", "tour", "size", "fps", "quality", "steps"},
-                                 "the script")) {
-      if (e.key == "occ_script") {
-        hasVersion = true;
-        auto v = number(e.value, "occ_script");
-        if (v && *v != double(kScriptFormatVersion))
-          error(markOf(e.value), "version",
-                "occ_script: unsupported format version " + fmtNum(*v) + " (this occ reads " +
-                    std::to_string(kScriptFormatVersion) + ")");
-      } else if (e.key == "tour") {
-        hasTour = true;
-        sc.tourMark = markOf(e.value);
-        if (auto s = string(e.value, "tour")) {
-          sc.tourAsWritten = *s;
-          sc.tour = resolve(*s);
-        }
-      } else if (e.key == "fps") {
-        if (auto f = numberIn(e.value, "fps", 0.0, 1000.0, true)) sc.fps = *f;
-      } else if (e.key == "quality") {
-        if (auto q = string(e.value, "quality")) {
-          if (std::find(kQualities.begin(), kQualities.end(), *q) == kQualities.end()) {
-            std::string msg = "quality: unknown quality '" + *q + "' (known: fast, balanced, accurate)";
-            const std::string near = nearestWord(*q, kQualities);
-            if (!near.empty()) msg += "; did you mean '" + near + "'?";
-            error(markOf(e.value), "range", msg);
-          } else {
-            sc.quality = *q;
-          }
-        }
-      } else if (e.key == "steps") {
-        hasSteps = true;
-        steps = e.value;
-        stepsMark = markOf(e.value);
-      }
-    }
-    if (!hasVersion)
-      error(markOf(root), "missing", "missing required key 'occ_script' (the format version, 1)");
-    if (!hasTour) error(markOf(root), "missing", "missing required key 'tour'");
-    if (!hasSteps) {
-      error(markOf(root), "missing", "missing required key 'steps'");
-    } else if (!steps.IsSequence() || steps.size() == 0) {
-      error(stepsMark, "type",
-            "steps: expected a non-empty list of steps, got " +
-                (steps.IsSequence() ? std::string("an empty list") : describe(steps)));
-    } else {
-      for (size_t i = 0; i < steps.size(); ++i) {
-        Step s = step(steps[i], "steps[" + std::to_string(i) + "]");
-        if (!s.name.empty()) sc.steps.push_back(std::move(s));
-      }
-    }
-    checkIds(sc);
+Script ScriptParser::script(const YAML::Node& root, const fs::path& dir) {
+  Script sc;
+  sc.file = file_;
+  sc.dir = dir.string();
+  if (root.IsNull()) {
+    error({1, 1}, "empty",
+          "empty script (expected a mapping with 'occ_script', 'tour' and 'steps')");
     return sc;
   }
-
-  // Node and hotspot ids against the tour's graph (maps are not needed for that). A tour that
-  // does not load is reported when playing (exit 1), not here.
-  void checkIds(const Script& sc) {
-    if (sc.tour.empty()) return;
-    TourLoadOptions o;
-    o.checkMapFiles = false;
-    const TourLoad t = loadTour(sc.tour, o);
-    if (!t.ok()) return;
-    std::vector<std::string> nodes, hotspots;
-    for (const auto& n : t.tour.nodes) {
-      nodes.push_back(n.id);
-      for (const auto& h : n.hotspots)
-        if (std::find(hotspots.begin(), hotspots.end(), h.id) == hotspots.end())
-          hotspots.push_back(h.id);
-    }
-    auto check = [&](const IdUse& u, const std::vector<std::string>& ids, const char* phrase) {
-      if (std::find(ids.begin(), ids.end(), u.id) != ids.end()) return;
-      error(u.mark, "unknown-id",
-            u.what + ": " + phrase + " '" + u.id + "'" + didYouMean(u.id, ids));
-    };
-    for (const auto& u : nodeUses) check(u, nodes, "the tour has no node");
-    for (const auto& u : hotspotUses) check(u, hotspots, "no node of the tour has a hotspot");
+  if (!root.IsMap()) {
+    error(markOf(root), "type",
+          "a script is a mapping with 'occ_script', 'tour' and 'steps', got " + describe(root));
+    return sc;
   }
+  bool hasVersion = false, hasTour = false, hasSteps = false;
+  YAML::Node steps;
+  SourceMark stepsMark;
+  // Size first: pixel coordinates in steps are checked against it.
+  if (const YAML::Node size = root["size"]; size) {
+    if (auto v = numbers(size, "size", 2, "[width, height] in pixels")) {
+      auto w = integer(size[0], "size width", 1, kMaxSize);
+      auto h = integer(size[1], "size height", 1, kMaxSize);
+      if (w && h) sc.width = *w, sc.height = *h;
+    }
+  }
+  width_ = sc.width;
+  height_ = sc.height;
+  for (const auto& e :
+       entries(root, {"occ_script", "tour", "size", "fps", "quality", "steps"}, "the script")) {
+    if (e.key == "occ_script") {
+      hasVersion = true;
+      auto v = number(e.value, "occ_script");
+      if (v && *v != double(kScriptFormatVersion))
+        error(markOf(e.value), "version",
+              "occ_script: unsupported format version " + fmtNum(*v) + " (this occ reads " +
+                  std::to_string(kScriptFormatVersion) + ")");
+    } else if (e.key == "tour") {
+      hasTour = true;
+      sc.tourMark = markOf(e.value);
+      if (auto s = string(e.value, "tour")) {
+        sc.tourAsWritten = *s;
+        sc.tour = resolve(*s);
+      }
+    } else if (e.key == "fps") {
+      if (auto f = numberIn(e.value, "fps", 0.0, 1000.0, true)) sc.fps = *f;
+    } else if (e.key == "quality") {
+      if (auto q = oneOf(e.value, "quality", "quality", kQualities)) sc.quality = *q;
+    } else if (e.key == "steps") {
+      hasSteps = true;
+      steps = e.value;
+      stepsMark = markOf(e.value);
+    }
+  }
+  if (!hasVersion)
+    error(markOf(root), "missing", "missing required key 'occ_script' (the format version, 1)");
+  if (!hasTour) error(markOf(root), "missing", "missing required key 'tour'");
+  if (!hasSteps) {
+    error(markOf(root), "missing", "missing required key 'steps'");
+  } else if (!steps.IsSequence() || steps.size() == 0) {
+    error(stepsMark, "type",
+          "steps: expected a non-empty list of steps, got " +
+              (steps.IsSequence() ? std::string("an empty list") : describe(steps)));
+  } else {
+    for (size_t i = 0; i < steps.size(); ++i) {
+      Step s = step(steps[i], "steps[" + std::to_string(i) + "]");
+      if (!s.name.empty()) sc.steps.push_back(std::move(s));
+    }
+  }
+  checkIds(sc);
+  return sc;
+}
 
- private:
-  fs::path dir_;
-  int width_ = 640, height_ = 360;
-  std::map<std::string, SourceMark> outputs_;
-};
+// Node and hotspot ids against the tour's graph (maps are not needed for that). A tour that
+// does not load is reported when playing (exit 1), not here.
+void ScriptParser::checkIds(const Script& sc) {
+  if (sc.tour.empty()) return;
+  TourLoadOptions o;
+  o.checkMapFiles = false;
+  const TourLoad t = loadTour(sc.tour, o);
+  if (!t.ok()) return;
+  std::vector<std::string> nodes, hotspots;
+  for (const auto& n : t.tour.nodes) {
+    nodes.push_back(n.id);
+    for (const auto& h : n.hotspots)
+      if (std::find(hotspots.begin(), hotspots.end(), h.id) == hotspots.end())
+        hotspots.push_back(h.id);
+  }
+  auto check = [&](const IdUse& u, const std::vector<std::string>& ids, const char* phrase) {
+    if (std::find(ids.begin(), ids.end(), u.id) != ids.end()) return;
+    error(u.mark, "unknown-id", u.what + ": " + phrase + " '" + u.id + "'" + didYouMean(u.id, ids));
+  };
+  for (const auto& u : nodeUses) check(u, nodes, "the tour has no node");
+  for (const auto& u : hotspotUses) check(u, hotspots, "no node of the tour has a hotspot");
+}
+
+}  // namespace detail
+
+namespace {
 
 fs::path absoluteDir(const std::string& path) {
   std::error_code ec;
@@ -559,7 +334,7 @@ fs::path absoluteDir(const std::string& path) {
 }  // namespace
 
 ScriptLoad parseScript(std::string_view text, const std::string& path) {
-  Parser p(path);
+  detail::ScriptParser p(path);
   ScriptLoad out;
   const std::optional<YAML::Node> root = p.parse(std::string(text));
   if (!root) {
