@@ -59,7 +59,7 @@ function(occ_tests module)
   endif()
 endfunction()
 
-foreach(m geometry maps scene render tour play)
+foreach(m io diag geometry maps scene render tour play)
   occ_tests(${m})
 endforeach()
 # The render tests measure accuracy against the synthetic scenes' exact radiance.
