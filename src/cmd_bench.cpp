@@ -1,28 +1,31 @@
 // occ bench: the paper's Table 2 (render time per frame) for this machine, and the speed/accuracy
-// trade of every rendering mode on the synthetic house against its exact radiance, with a plain
-// latlong ray caster (implemented here only, as the baseline) in the same run.
+// trade of every rendering mode on the synthetic house against its exact radiance, with the plain
+// latlong ray caster of engine/render/measure.hpp (the baseline) in the same run.
+#include "engine/maps/convert.hpp"
+#include "engine/render/measure.hpp"
 #include "engine/render/raycaster.hpp"
-#include "engine/render/tonemap.hpp"
 #include "engine/scene/scene.hpp"
 #include "src/cli.hpp"
-#include "src/median.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <memory>
 #include <string>
 #include <thread>
-#include <unistd.h>
 #include <vector>
+
+extern char** environ;
 
 namespace {
 
@@ -59,7 +62,7 @@ occ::cli::Register reg{
 
 using Clock = std::chrono::steady_clock;
 
-using occ::cli::median;
+using occ::median;
 
 // Median ms of `frames` calls of f after one warm-up.
 template <class F>
@@ -74,132 +77,10 @@ double timeMs(int frames, F&& f) {
   return median(ms);
 }
 
-// ---- The baseline: a plain latlong bilinear ray caster ------------------------------------
-// Straightforward scalar code, as one would write it first: per pixel a ray, std::atan2 for
-// longitude and latitude, bilinear on the float RGB equirect (guard 0: columns wrap by modulo,
-// rows clamp), rows over oneTBB with the same threads as the OCC caster. No SIMD, no tables.
-struct PlainLatLong {
-  int W = 0, H = 0;
-  std::vector<float> rgb;  // W x H x 3, Hugin's convention (occ-geometry.md)
-
-  void render(const occ::Camera& cam, occ::Frame& out, tbb::task_arena& arena) const {
-    const occ::ViewBasis b = occ::cameraBasis(cam);
-    const occ::Vec2d e = occ::imagePlaneHalfExtent(cam, out.width, out.height);
-    const int w = out.width, h = out.height;
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
-        for (int y = r.begin(); y < r.end(); ++y) {
-          const float sy = float((1.0 - 2.0 * (y + 0.5) / h) * e.y);
-          for (int x = 0; x < w; ++x) {
-            const float sx = float((2.0 * (x + 0.5) / w - 1.0) * e.x);
-            const float dx = float(b.forward.x) + sx * float(b.right.x) + sy * float(b.up.x);
-            const float dy = float(b.forward.y) + sx * float(b.right.y) + sy * float(b.up.y);
-            const float dz = float(b.forward.z) + sx * float(b.right.z) + sy * float(b.up.z);
-            const float lambda = std::atan2(dx, -dz);
-            const float phi = std::atan2(dy, std::sqrt(dx * dx + dz * dz));
-            const float u = (lambda * float(1.0 / occ::kTwoPi) + 0.5f) * W - 0.5f;
-            const float v = (0.5f - phi * float(1.0 / occ::kPi)) * H - 0.5f;
-            const float fu = std::floor(u), fv = std::floor(v);
-            const float tx = u - fu, ty = v - fv;
-            int i0 = int(fu) % W;
-            if (i0 < 0) i0 += W;
-            const int i1 = (i0 + 1) % W;
-            const int j0 = std::clamp(int(fv), 0, H - 1), j1 = std::clamp(int(fv) + 1, 0, H - 1);
-            const float* p00 = &rgb[(std::size_t(j0) * W + i0) * 3];
-            const float* p10 = &rgb[(std::size_t(j0) * W + i1) * 3];
-            const float* p01 = &rgb[(std::size_t(j1) * W + i0) * 3];
-            const float* p11 = &rgb[(std::size_t(j1) * W + i1) * 3];
-            float* o = &out.rgb[(std::size_t(y) * w + x) * 3];
-            for (int c = 0; c < 3; ++c)
-              o[c] = (1 - ty) * ((1 - tx) * p00[c] + tx * p10[c]) +
-                     ty * ((1 - tx) * p01[c] + tx * p11[c]);
-          }
-        }
-      });
-    });
-  }
-};
-
-PlainLatLong plainFrom(const occ::EnvMap& m) {
-  // m: a latlong map of any guard; the baseline keeps the file form (guard 0).
-  PlainLatLong p;
-  const int g = m.layout.guard();
-  p.W = m.width() - 2 * g, p.H = m.height() - 2 * g;
-  p.rgb.resize(std::size_t(p.W) * p.H * 3);
-  for (int j = 0; j < p.H; ++j)
-    std::copy_n(m.texel(g, g + j), std::size_t(p.W) * 3, &p.rgb[std::size_t(j) * p.W * 3]);
-  return p;
-}
-
-// A map of another layout with every texel taken from the source texel its direction falls in
-// (for Table 2's timing maps: the content matters to the time only through cache behaviour).
-occ::EnvMap nearestResample(const occ::EnvMap& src, const occ::Layout& dst) {
-  occ::EnvMap out = occ::EnvMap::allocate(dst);
-  tbb::parallel_for(0, dst.height(), [&](int j) {
-    for (int i = 0; i < dst.width(); ++i) {
-      const occ::Vec2d p = src.layout.toPixel(dst.texelDirection(i, j));
-      const int si = std::clamp(int(p.x), 0, src.width() - 1);
-      const int sj = std::clamp(int(p.y), 0, src.height() - 1);
-      std::copy_n(src.texel(si, sj), 3, out.texel(i, j));
-    }
-  });
-  return out;
-}
-
-// ---- Ground truth and errors ----------------------------------------------------------------
-
 struct View {
   occ::Camera cam;
   int w, h;
-  occ::Frame truth;  // exact radiance averaged over a 4 x 4 stratified grid per pixel
-  std::vector<std::uint8_t> truth8;
-};
-
-void groundTruth(const occ::Scene& scene, const occ::Vec3d& origin, View& v,
-                 tbb::task_arena& arena) {
-  v.truth.width = v.w, v.truth.height = v.h;
-  v.truth.rgb.assign(std::size_t(v.w) * v.h * 3, 0.0f);
-  const occ::Camera cam = occ::applyLimits(v.cam, occ::hardLimits());
-  arena.execute([&] {
-    tbb::parallel_for(0, v.h, [&](int y) {
-      for (int x = 0; x < v.w; ++x) {
-        double s[3] = {0, 0, 0};
-        for (int q = 0; q < 16; ++q) {
-          const occ::Vec3d d = occ::pixelRay(cam, v.w, v.h, x + ((q & 3) + 0.5) / 4.0,
-                                             y + ((q >> 2) + 0.5) / 4.0);
-          const glm::vec3 L = occ::radiance(scene, origin, d);
-          for (int c = 0; c < 3; ++c) s[c] += L[c];
-        }
-        for (int c = 0; c < 3; ++c) v.truth.rgb[(std::size_t(y) * v.w + x) * 3 + c] =
-            float(s[c] / 16.0);
-      }
-    });
-  });
-  occ::toneMapToSrgb8(v.truth, 0.0, occ::kDefaultToneMap, v.truth8);
-}
-
-struct Errors {
-  double sq = 0, ref = 0, sq8 = 0;
-  std::size_t n8 = 0;
-  void add(const View& v, const occ::Frame& f) {
-    for (std::size_t k = 0; k < f.rgb.size(); ++k) {
-      const double d = double(f.rgb[k]) - v.truth.rgb[k];
-      sq += d * d;
-      ref += double(v.truth.rgb[k]) * v.truth.rgb[k];
-    }
-    std::vector<std::uint8_t> img;
-    occ::toneMapToSrgb8(f, 0.0, occ::kDefaultToneMap, img);
-    for (std::size_t k = 0; k < img.size(); ++k) {
-      const double d = double(img[k]) - v.truth8[k];
-      sq8 += d * d;
-    }
-    n8 += img.size();
-  }
-  double relRmse() const { return std::sqrt(sq / std::max(ref, 1e-300)); }
-  double psnr() const {
-    const double mse = sq8 / std::max<std::size_t>(n8, 1);
-    return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
-  }
+  occ::GroundTruth truth;  // exact radiance averaged over a 4 x 4 stratified grid per pixel
 };
 
 // Texels stored (guard excluded) of a layout at delta, and the delta that stores `texels`.
@@ -229,6 +110,20 @@ std::string findPlotScript() {
     if (fs::exists(p, ec)) return p.string();
   }
   return "";
+}
+
+// Runs argv[0] with the arguments argv[1..] (no shell: paths are passed as they are) and
+// waits for it; its exit status, or -1 when it could not be started or did not exit.
+int runProgram(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 int run(const Args& a) {
@@ -261,14 +156,20 @@ int run(const Args& a) {
   const occ::LayoutKind t2Layouts[] = {occ::LayoutKind::Cross,  occ::LayoutKind::Octahedral,
                                        occ::LayoutKind::LatLong, occ::LayoutKind::Clover,
                                        occ::LayoutKind::CrossEA, occ::LayoutKind::Cube};
+  // The other layouts resampled from it (the content matters to the time only through cache
+  // behaviour).
   std::vector<std::shared_ptr<const occ::RenderMap>> t2Maps;
-  PlainLatLong plain;
+  std::unique_ptr<occ::PlainLatLongCaster> plain;
   for (auto k : t2Layouts) {
-    occ::EnvMap m = k == occ::LayoutKind::Cross
-                        ? crossMap
-                        : nearestResample(crossMap, occ::Layout::fromDelta(k, delta2048,
-                                                                           occ::kRenderGuard));
-    if (k == occ::LayoutKind::LatLong) plain = plainFrom(m);
+    occ::EnvMap m;
+    if (k == occ::LayoutKind::Cross)
+      m = crossMap;
+    else
+      arena.execute([&] {
+        m = occ::convert(crossMap, occ::Layout::fromDelta(k, delta2048, occ::kRenderGuard));
+      });
+    if (k == occ::LayoutKind::LatLong)
+      plain = std::make_unique<occ::PlainLatLongCaster>(m, threads);
     t2Maps.push_back(occ::RenderMap::prepare(std::move(m)));
   }
   const std::pair<int, int> sizes[] = {{1200, 800}, {800, 600}, {400, 200}};
@@ -302,7 +203,7 @@ int run(const Args& a) {
       if (t == 3) {
         frame.width = w, frame.height = h;
         frame.rgb.resize(std::size_t(w) * h * 3);
-        const double ms = timeMs(frames, [&] { plain.render(t2cam, frame, arena); });
+        const double ms = timeMs(frames, [&] { plain->render(t2cam, frame); });
         std::printf(" %10.3f", ms);
         t2 << w << "," << h << ",d,0,bilinear,plain-latlong," << ms << "," << w * h / 1e3 / ms
            << "\n";
@@ -314,7 +215,7 @@ int run(const Args& a) {
               "duplication, no interpolation;\nd: no duplication, interpolation (bilinear). "
               "plain-ll: the plain latlong baseline (scalar atan2, bilinear).\n\n");
 
-  // ---- Targets (issue 4): measured in one run, as ratios ----
+  // ---- The speed targets (docs/measurements.md): measured in one run, as ratios ----
   {
     occ::RenderOptions o;
     o.threads = threads;
@@ -322,7 +223,7 @@ int run(const Args& a) {
     frame.rgb.resize(1200 * 800 * 3);
     const int n = std::max(frames, 10);
     const double occMs = timeMs(n, [&] { occ::renderFrame(*t2Maps[0], t2cam, o, frame); });
-    const double plainMs = timeMs(n, [&] { plain.render(t2cam, frame, arena); });
+    const double plainMs = timeMs(n, [&] { plain->render(t2cam, frame); });
     o.pixelDuplication = true;
     const double dupMs = timeMs(n, [&] { occ::renderFrame(*t2Maps[0], t2cam, o, frame); });
     std::printf("Targets at 1200x800, cross at delta 2 pi / 2048, bilinear, exact math, %d "
@@ -339,13 +240,16 @@ int run(const Args& a) {
   std::vector<double> budgets = a.quick ? std::vector<double>{5e5}
                                         : std::vector<double>{5e5, 2e6, 8e6};
   const int vw = a.quick ? 240 : 400, vh = a.quick ? 160 : 300;
-  std::vector<View> views = {{{0, 0, 90}, vw, vh, {}, {}},
-                             {{120, 20, 90}, vw, vh, {}, {}},
-                             {{-60, -20, 150}, vw, vh, {}, {}}};
+  std::vector<View> views = {
+      {{0, 0, 90}, vw, vh, {}}, {{120, 20, 90}, vw, vh, {}}, {{-60, -20, 150}, vw, vh, {}}};
   if (a.quick) views.pop_back();
   std::fprintf(stderr, "occ bench: ground truth for %zu views (%dx%d, 16 rays a pixel) ...\n",
                views.size(), vw, vh);
-  for (View& v : views) groundTruth(scene, origin, v, arena);
+  const occ::RadianceFn radiance = [&](const occ::Vec3d& d) {
+    return occ::radiance(scene, origin, d);
+  };
+  for (View& v : views)
+    arena.execute([&] { v.truth = occ::groundTruth(radiance, v.cam, v.w, v.h); });
 
   std::vector<occ::Sampling> samplings =
       a.quick ? std::vector<occ::Sampling>{occ::Sampling::Point, occ::Sampling::Bilinear,
@@ -375,8 +279,8 @@ int run(const Args& a) {
                    std::string(occ::layoutName(k)).c_str(), (long long)stored);
       occ::EnvMap m;
       arena.execute([&] { m = occ::renderMap(scene, origin, L, 1); });
-      PlainLatLong pl;
-      if (k == occ::LayoutKind::LatLong) pl = plainFrom(m);
+      std::unique_ptr<occ::PlainLatLongCaster> pl;
+      if (k == occ::LayoutKind::LatLong) pl = std::make_unique<occ::PlainLatLongCaster>(m, threads);
       auto rm = occ::RenderMap::prepare(std::move(m));
       for (occ::Sampling s : samplings)
         for (bool dup : {false, true})
@@ -386,12 +290,12 @@ int run(const Args& a) {
                 occ::RenderOptions o;
                 o.sampling = s, o.pixelDuplication = dup, o.supersamples = ss;
                 o.mipmap = mip, o.fastMath = fast, o.threads = threads;
-                Errors err;
+                occ::ErrorMeter err;
                 std::vector<double> ms;
                 for (View& v : views) {
                   frame.width = v.w, frame.height = v.h;
                   ms.push_back(timeMs(tradeFrames, [&] { occ::renderFrame(*rm, v.cam, o, frame); }));
-                  err.add(v, frame);
+                  err.add(frame, v.truth);
                 }
                 double total = 0;
                 for (double x : ms) total += x;
@@ -399,26 +303,27 @@ int run(const Args& a) {
                 csv << occ::layoutName(k) << "," << stored << "," << delta << ","
                     << L.width() - 2 * occ::kRenderGuard << "," << occ::samplingName(s) << ","
                     << dup << "," << ss << "," << mip << "," << fast << "," << per << ","
-                    << vw * vh / 1e3 / per << "," << err.relRmse() << "," << err.psnr() << "\n";
+                    << vw * vh / 1e3 / per << "," << err.relativeRmse() << "," << err.psnr()
+                    << "\n";
                 if (s == occ::Sampling::Bilinear && !dup && ss == 1 && mip && !fast)
-                  equalTexels.push_back(
-                      {std::string(occ::layoutName(k)), double(stored), err.relRmse(), err.psnr()});
+                  equalTexels.push_back({std::string(occ::layoutName(k)), double(stored),
+                                         err.relativeRmse(), err.psnr()});
               }
       if (k == occ::LayoutKind::LatLong) {
-        Errors err;
+        occ::ErrorMeter err;
         std::vector<double> ms;
         for (View& v : views) {
           frame.width = v.w, frame.height = v.h;
           frame.rgb.resize(std::size_t(v.w) * v.h * 3);
-          ms.push_back(timeMs(tradeFrames, [&] { pl.render(v.cam, frame, arena); }));
-          err.add(v, frame);
+          ms.push_back(timeMs(tradeFrames, [&] { pl->render(v.cam, frame); }));
+          err.add(frame, v.truth);
         }
         double total = 0;
         for (double x : ms) total += x;
         const double per = total / double(ms.size());
-        csv << "plain-latlong," << stored << "," << delta << "," << pl.W
-            << ",bilinear,0,1,0,0," << per << "," << vw * vh / 1e3 / per << "," << err.relRmse()
-            << "," << err.psnr() << "\n";
+        csv << "plain-latlong," << stored << "," << delta << "," << pl->width()
+            << ",bilinear,0,1,0,0," << per << "," << vw * vh / 1e3 / per << ","
+            << err.relativeRmse() << "," << err.psnr() << "\n";
       }
     }
   }
@@ -444,10 +349,11 @@ int run(const Args& a) {
     if (script.empty()) {
       std::fprintf(stderr, "occ bench: note: tools/plot_trade.py not found, no plot\n");
     } else {
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + csvPath + "' '" + a.out +
-                              "/trade.png'";
-      if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "occ bench: note: the plot failed: %s\n", cmd.c_str());
+      const std::vector<std::string> argv{"/usr/bin/python3", script, csvPath,
+                                          a.out + "/trade.png"};
+      if (runProgram(argv) != 0)
+        std::fprintf(stderr, "occ bench: note: the plot failed: %s %s %s %s\n", argv[0].c_str(),
+                     argv[1].c_str(), argv[2].c_str(), argv[3].c_str());
       else
         std::printf("Wrote %s/trade.png\n", a.out.c_str());
     }

@@ -3,8 +3,8 @@
 // several times in this process; every conversion's time is split as convert() reports it
 // (allocate the output, prepare the source's polar levels, resample).
 #include "engine/maps/convert.hpp"
+#include "engine/render/measure.hpp"
 #include "src/cli.hpp"
-#include "src/median.hpp"
 
 #include <tbb/global_control.h>
 
@@ -61,7 +61,7 @@ occ::cli::Register reg{
        return [a] { return run(*a); };
      }}};
 
-using occ::cli::median;
+using occ::median;
 
 int run(const Args& a) {
   using occ::cli::Failure;

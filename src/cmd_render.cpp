@@ -2,12 +2,12 @@
 // a tone-mapped PNG or a linear EXR; with --frames N --report, a timing of the ray cast.
 #include "engine/io/path.hpp"
 #include "engine/maps/map_file.hpp"
+#include "engine/render/measure.hpp"
 #include "engine/render/raycaster.hpp"
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/tour.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
-#include "src/median.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -157,7 +157,7 @@ int run(const Args& args) {
       const auto t1 = std::chrono::steady_clock::now();
       ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
-    const double median = occ::cli::median(ms);
+    const double median = occ::median(ms);
     const double mpix = double(w) * h / 1e6 / (median / 1e3);
     std::printf(
         "{\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f, \"mpix_per_s\": %.2f, "

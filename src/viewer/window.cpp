@@ -1,10 +1,10 @@
 #include "src/viewer/window.hpp"
 
 #include "engine/io/image.hpp"
+#include "engine/render/measure.hpp"
 #include "engine/render/raycaster.hpp"
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/node_cache.hpp"
-#include "src/median.hpp"
 #include "src/viewer/input.hpp"
 #include "src/viewer/minimap.hpp"
 
@@ -116,7 +116,7 @@ struct Measure {  // --bench
   std::vector<double> movingFrameMs, movingLatencyMs, restLatencyMs, restRenderMs;
 };
 
-using occ::cli::median;
+using occ::median;
 
 class Viewer {
  public:

@@ -1,6 +1,7 @@
 // Accuracy of every mode on the synthetic house against its exact radiance (the scene module's
-// radiance function, supersampled per pixel): each mode within its stated bound, and the modes
-// in the expected order.
+// radiance function, supersampled per pixel: engine/render/measure.hpp, as `occ bench` measures
+// it): each mode within its stated bound, and the modes in the expected order.
+#include "engine/render/measure.hpp"
 #include "engine/render/raycaster.hpp"
 #include "engine/scene/scene.hpp"
 
@@ -38,49 +39,32 @@ const House& house() {
 const Camera kViews[] = {{0, 0, 80}, {120, 20, 80}, {-60, -30, 80}};
 constexpr int kW = 64, kH = 40;
 
-const std::vector<Frame>& truth() {
-  static const std::vector<Frame> t = [] {
-    std::vector<Frame> r;
-    for (const Camera& c : kViews) {
-      Frame f;
-      f.width = kW, f.height = kH;
-      f.rgb.resize(kW * kH * 3);
-      for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x) {
-          double s[3] = {0, 0, 0};
-          for (int q = 0; q < 16; ++q) {
-            const glm::vec3 L = radiance(house().scene, house().origin,
-                                         pixelRay(c, kW, kH, x + ((q & 3) + 0.5) / 4,
-                                                  y + ((q >> 2) + 0.5) / 4));
-            for (int k = 0; k < 3; ++k) s[k] += L[k];
-          }
-          for (int k = 0; k < 3; ++k) f.rgb[(std::size_t(y) * kW + x) * 3 + k] = float(s[k] / 16);
-        }
-      r.push_back(std::move(f));
-    }
+// The ground truth of each view: 4 x 4 rays a pixel of the scene's exact radiance.
+const std::vector<GroundTruth>& truth() {
+  static const std::vector<GroundTruth> t = [] {
+    const RadianceFn radiance = [](const Vec3d& d) {
+      return occ::radiance(house().scene, house().origin, d);
+    };
+    std::vector<GroundTruth> r;
+    for (const Camera& c : kViews) r.push_back(groundTruth(radiance, c, kW, kH));
     return r;
   }();
   return t;
 }
 
 double relRmse(const RenderOptions& o) {
-  double sq = 0, ref = 0;
+  ErrorMeter e;
   for (std::size_t v = 0; v < std::size(kViews); ++v) {
     Frame f;
     renderFrame(*house().map, kViews[v], o, kW, kH, f);
-    const Frame& t = truth()[v];
-    for (std::size_t k = 0; k < f.rgb.size(); ++k) {
-      const double d = double(f.rgb[k]) - t.rgb[k];
-      sq += d * d;
-      ref += double(t.rgb[k]) * t.rgb[k];
-    }
+    e.add(f, truth()[v]);
   }
-  return std::sqrt(sq / ref);
+  return e.relativeRmse();
 }
 
 TEST(Accuracy, ViewsMissTheSun) {
-  for (const Frame& t : truth())
-    for (float v : t.rgb) ASSERT_LT(v, 100.0f);
+  for (const GroundTruth& t : truth())
+    for (float v : t.frame.rgb) ASSERT_LT(v, 100.0f);
 }
 
 TEST(Accuracy, EachModeWithinItsBoundAndInOrder) {
