@@ -1,7 +1,9 @@
 # occ view: only this folder touches GLFW and OpenGL.
 #   occ_viewer_input  GL-free: input handling, frame scheduling, mini map layout, tour opening;
 #                     tested without a display (tests/viewer).
-#   occ_viewer        the window: GLFW, OpenGL 3.3 core, the Dear ImGui HUD.
+#   occ_viewer        the window (viewer.hpp): GLFW lifetime and loop (window.cpp), the GL frame
+#                     (gl_frame.cpp), the Dear ImGui HUD (hud.cpp), the at-rest cast
+#                     (rest_job.cpp), --bench (bench.cpp).
 # cmd_view.cpp is compiled into occ itself: its static registration would be dropped from a
 # static library that nothing references.
 find_package(glfw3 3.3 CONFIG REQUIRED)
@@ -14,7 +16,7 @@ target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_viewer_input PUBLIC occ_tour)
 
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
-add_library(occ_viewer STATIC window.cpp)
+add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp)
 target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play PRIVATE glfw OpenGL::GL PkgConfig::IMGUI
                       OpenImageIO::OpenImageIO ${CMAKE_DL_LIBS})
 

@@ -1,0 +1,51 @@
+// The viewer's at-rest frame: the full-quality cast of a view that stopped moving, on a background
+// thread, shown if the view is still the one it was cast for.
+#include "src/viewer/viewer.hpp"
+
+#include <future>
+
+namespace occ::viewer {
+
+bool Viewer::startRestJob(const FramePlan& plan) {
+  // Only a single node on screen (a transition is never at rest) whose map is in memory.
+  const auto layers = session_.layers();
+  if (layers.size() != 1 || session_.inTransition()) return false;
+  std::shared_ptr<const RenderMap> map = cache_.get(layers[0].node);
+  if (!map) return false;
+  rest_.active = true;
+  rest_.key = input_.viewKey();
+  rest_.plan = plan;
+  rest_.started = now();
+  const Camera cam = layers[0].camera;
+  const int w = session_.options().width, h = session_.options().height;
+  // The node's exposure scales the linear frame as Session::render does for one layer.
+  const float scale = float(std::exp2(session_.node().exposure));
+  const RenderOptions ro = plan.options;
+  Frame* out = &rest_.frame;
+  rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out] {
+    renderFrame(*map, cam, ro, w, h, *out);
+    if (scale != 1.0f)
+      for (float& v : out->rgb) v *= scale;
+    glfwPostEmptyEvent();  // wakes the event wait of idle() (thread-safe in GLFW)
+  });
+  return true;
+}
+
+void Viewer::collectRestJob() {
+  if (!rest_.active || rest_.done.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  rest_.done.get();
+  rest_.active = false;
+  // Shown only if the view is still the one it was cast for (else the next rest casts anew).
+  const FramePlan now_ = input_.plan();
+  if (rest_.key == input_.viewKey() && now_.atRest) {
+    std::swap(frame_, rest_.frame);
+    lastRenderMs_ = (now() - rest_.started) * 1e3;
+    lastAtRest_ = true;
+    ++casts_;
+    input_.rendered(rest_.plan);
+    frameDirty_ = true;
+  }
+}
+
+}  // namespace occ::viewer

@@ -1,0 +1,140 @@
+// The viewer's window (window.hpp) as a class, split by concern over src/viewer/: window.cpp the
+// GLFW lifetime, input and the loop; gl_frame.cpp the GL frame; hud.cpp the Dear ImGui HUD;
+// rest_job.cpp the at-rest frame cast in the background; bench.cpp --bench. Internal to the
+// viewer.
+#pragma once
+
+#include "engine/play/player.hpp"
+#include "engine/render/raycaster.hpp"
+#include "engine/render/tonemap.hpp"
+#include "engine/tour/node_cache.hpp"
+#include "engine/tour/session.hpp"
+#include "src/viewer/input.hpp"
+#include "src/viewer/minimap.hpp"
+#include "src/viewer/window.hpp"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <future>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace occ::viewer {
+
+// Seconds on a steady clock.
+inline double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// "bilinear + dup + ss4": a quality as the HUD and --bench name it.
+std::string qualityName(const RenderOptions& o);
+
+class Viewer {
+ public:
+  Viewer(std::shared_ptr<const Tour> tour, const ViewerOptions& o)
+      : tour_(std::move(tour)),
+        opt_(o),
+        cache_(*tour_),
+        session_(tour_, cache_, SessionOptions{o.width, o.height}),
+        input_(session_, InputConfig{}, makeQuality(o)),
+        miniMap_(layoutMiniMap(*tour_)) {
+    input_.setHudVisible(o.hud);
+    if (o.script) player_ = std::make_unique<Player>(*o.script, session_, cache_, o.play);
+  }
+  ~Viewer() { shutdown(); }
+
+  int run();
+
+ private:
+  static Quality makeQuality(const ViewerOptions& o) {
+    Quality q;
+    q.rest = qualityPreset(o.restQuality);
+    q.moving = qualityPreset(o.movingQuality);
+    q.live = o.live;
+    q.exposureEv = o.exposureEv;
+    return q;
+  }
+  // The GLFW lifetime, input and the loop (window.cpp).
+  void open();
+  void shutdown();
+  void installCallbacks();
+  void toggleFullscreen();
+  void act(WindowAction a);
+  double scale() const;  // framebuffer pixels per screen coordinate
+  void frame(double dt);
+  void idle();
+  // The GL frame (gl_frame.cpp): the program showing the frame texture, the texture's upload
+  // after tone mapping, the draw, reading the picture back.
+  void initGl();
+  void deleteGl();
+  void upload();
+  void draw();
+  void readBack(std::vector<std::uint8_t>& rgb, int& w, int& h);
+  void screenshot(const std::string& path);
+  void toneMapBands(const Frame& f, double ev, ToneMap tm, std::vector<std::uint8_t>& out);
+  std::vector<Frame> bandFrames_;
+  std::vector<std::vector<std::uint8_t>> bandRgb8_;
+  // The HUD (hud.cpp).
+  void drawHud();
+  void drawHotspots();
+  void drawMiniMap();
+  // --bench (bench.cpp).
+  void bench();
+
+  std::shared_ptr<const Tour> tour_;
+  ViewerOptions opt_;
+  NodeCache cache_;
+  Session session_;
+  ViewerInput input_;
+  MiniMap miniMap_;
+  std::unique_ptr<Player> player_;
+  int failedSteps_ = 0;
+
+  // The full-quality frame of a view at rest, cast on a background thread so that input arriving
+  // meanwhile is answered by the next fast frame instead of waiting for it (interactive runs only;
+  // --frames casts it in line, so a run is reproducible).
+  struct RestJob {
+    bool active = false;
+    std::future<void> done;
+    Frame frame;
+    ViewerInput::ViewKey key;
+    FramePlan plan;
+    double started = 0.0;
+  };
+  RestJob rest_;
+  bool startRestJob(const FramePlan& plan);  // rest_job.cpp
+  void collectRestJob();
+  bool stoppedReported_ = false;
+
+  GLFWwindow* window_ = nullptr;
+  bool imgui_ = false;
+  GLuint program_ = 0, vao_ = 0, texture_ = 0;
+  int texW_ = 0, texH_ = 0;
+  Frame frame_;
+  std::vector<std::uint8_t> rgb8_;
+  double shownExposure_ = std::nan("");
+  bool frameDirty_ = false;
+
+  // Window state for leaving fullscreen.
+  int savedX_ = 0, savedY_ = 0, savedW_ = 0, savedH_ = 0;
+  bool quit_ = false, shotWanted_ = false;
+  std::string message_;  // bottom line of the HUD ("saved occ-view-....png")
+  double messageUntil_ = 0.0;
+
+  // HUD numbers.
+  double fps_ = 0.0, lastRenderMs_ = 0.0, lastToneMs_ = 0.0,
+         lastToneOnlyMs_ = 0.0;  // cast; tone map + upload
+  bool lastAtRest_ = true;
+  long framesShown_ = 0;
+  long casts_ = 0;  // frames with new content (the HUD's fps counts these, not redraws)
+};
+
+}  // namespace occ::viewer
