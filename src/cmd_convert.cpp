@@ -1,6 +1,7 @@
 // occ convert IN OUT: an equirectangular image (any format OpenImageIO reads) or an OCC map of any
 // layout, into an OCC map file of any layout (docs/map-format.md).
 #include "engine/maps/convert.hpp"
+#include "engine/maps/cube_input.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
 
@@ -13,6 +14,7 @@ namespace {
 
 struct Options {
   std::string in, out;
+  std::vector<std::string> cube;  // --cube: front, right, back, left, up, down
   std::string layout = "cross";
   double delta = 0;
   int width = 0;
@@ -32,9 +34,8 @@ occ::cli::Register reg{
        auto o = std::make_shared<Options>();
        app.add_option("IN", o->in,
                       "Input: an equirectangular image (EXR, HDR, TIFF, PNG, JPEG, ...; 8-bit "
-                      "is linearised from sRGB) or an OCC map of any layout")
-           ->required();
-       app.add_option("OUT", o->out, "Output OCC map (OpenEXR, .exr)")->required();
+                      "is linearised from sRGB) or an OCC map of any layout (with --cube: OUT only)");
+       app.add_option("OUT", o->out, "Output OCC map (OpenEXR, .exr)");
        app.add_option("--layout", o->layout,
                       "Output layout: cross, clover, octahedral, cross-ea, latlong, cube")
            ->capture_default_str();
@@ -61,6 +62,25 @@ occ::cli::Register reg{
                       "centred on forward")
            ->check(CLI::Range(0.01, 360.0));
        app.add_option("--vfov", o->vfov, "... and this many degrees high")->check(CLI::Range(0.01, 180.0));
+       app.add_option("--cube", o->cube,
+                      "The input is a cube: six square face images FRONT RIGHT BACK LEFT UP DOWN, "
+                      "each as seen facing that way (Pannellum's cubeMap order; up has the back "
+                      "at its top, down the front); then OUT is the only positional argument")
+           ->expected(6)
+           ->allow_extra_args(false)
+           ->excludes("--hfov", "--vfov");
+       // `occ convert --cube F R B L U D OUT`: the one positional CLI11 put in IN is OUT.
+       app.parse_complete_callback([o] {
+         if (o->cube.empty()) {
+           if (o->in.empty()) throw CLI::RequiredError("IN");
+           if (o->out.empty()) throw CLI::RequiredError("OUT");
+           return;
+         }
+         if (o->in.empty()) throw CLI::RequiredError("OUT");
+         if (!o->out.empty()) throw CLI::ValidationError("--cube", "takes the six faces; give OUT alone");
+         o->out = o->in;
+         o->in = o->cube[0];
+       });
        app.add_option("--max-memory", o->maxMemoryGiB, "Refuse inputs or outputs needing more, GiB")
            ->check(CLI::Range(0.001, 1024.0))
            ->capture_default_str();
@@ -78,6 +98,10 @@ bool hasExrExtension(const std::string& path) {
 
 int run(const Options& o) {
   using occ::cli::Failure;
+  for (const auto& f : o.cube) {
+    occ::cli::requireReadableFile(f);
+    if (occ::samePath(f, o.out)) throw Failure(o.out + ": output path is an input face; refusing to overwrite it");
+  }
   occ::cli::requireReadableFile(o.in);
   if (occ::samePath(o.in, o.out)) throw Failure(o.out + ": output path is the input file; refusing to overwrite it");
   if (!hasExrExtension(o.out)) throw Failure(o.out + ": an OCC map is an OpenEXR file; give the output a .exr name");
@@ -100,7 +124,9 @@ int run(const Options& o) {
   occ::EnvMap src;
   {
     const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
-    src = occ::loadPanoramaOrMap(o.in, popt, bar.stage(0.0, 0.35));
+    src = o.cube.empty() ? occ::loadPanoramaOrMap(o.in, popt, bar.stage(0.0, 0.35))
+                         : occ::loadCubeFaces({o.cube[0], o.cube[1], o.cube[2], o.cube[3], o.cube[4], o.cube[5]},
+                                              budget, bar.stage(0.0, 0.35));
   }
 
   const auto counts = occ::sanitizeTexels(
@@ -143,7 +169,7 @@ int run(const Options& o) {
   }
   say("pixel type %s\n", why.c_str());
 
-  const std::string inName = std::filesystem::path(o.in).filename().string();
+  const std::string inName = o.cube.empty() ? std::filesystem::path(o.in).filename().string() : src.meta.source;
   out.meta.source = src.meta.source.empty() || src.meta.source == inName
                         ? inName
                         : inName + " (from " + src.meta.source + ")";

@@ -1,0 +1,206 @@
+#include "engine/maps/cube_input.hpp"
+
+#include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace occ {
+
+namespace {
+
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// sRGB's decoding curve (the one loadPanoramaOrMap applies).
+float srgbToLinear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+}  // namespace
+
+const char* cubeFaceName(CubeFace f) {
+  static const char* names[] = {"front", "right", "back", "left", "up", "down"};
+  return names[int(f)];
+}
+
+Vec3d cubeFaceDirection(CubeFace face, double s, double t) {
+  Vec3d d;
+  switch (face) {
+    case CubeFace::Front:
+      d = {s, -t, -1.0};
+      break;
+    case CubeFace::Right:
+      d = {1.0, -t, s};
+      break;
+    case CubeFace::Back:
+      d = {-s, -t, 1.0};
+      break;
+    case CubeFace::Left:
+      d = {-1.0, -t, -s};
+      break;
+    case CubeFace::Up:
+      d = {s, 1.0, -t};
+      break;
+    case CubeFace::Down:
+    default:
+      d = {s, -1.0, t};
+      break;
+  }
+  return glm::normalize(d);
+}
+
+CubeFacePoint cubeFacePoint(const Vec3d& d) {
+  const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+  if (az >= ax && az >= ay) {
+    if (d.z < 0.0) return {CubeFace::Front, d.x / az, -d.y / az};
+    return {CubeFace::Back, -d.x / az, -d.y / az};
+  }
+  if (ax >= ay) {
+    if (d.x > 0.0) return {CubeFace::Right, d.z / ax, -d.y / ax};
+    return {CubeFace::Left, -d.z / ax, -d.y / ax};
+  }
+  if (d.y > 0.0) return {CubeFace::Up, d.x / ay, -d.z / ay};
+  return {CubeFace::Down, d.x / ay, d.z / ay};
+}
+
+RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t maxBytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw MapError(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw MapError(path + ": is a directory, expected an image");
+  if (!std::ifstream(path, std::ios::binary))
+    throw MapError(path + ": cannot be opened for reading");
+  if (fs::file_size(path, ec) == 0) throw MapError(path + ": empty file");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw MapError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
+  const OIIO::ImageSpec spec = in->spec();
+  const std::int64_t W = spec.width, H = spec.height;
+  const int nch = spec.nchannels;
+  if (W <= 0 || H <= 0 || nch <= 0) throw MapError(path + ": zero-size image");
+  if (W * H * std::max(nch, 3) * std::int64_t(sizeof(float)) > maxBytes)
+    throw MapError(path + ": " + std::to_string(W) + " x " + std::to_string(H) +
+                   " image is larger than the memory budget of " + std::to_string(maxBytes >> 20) +
+                   " MiB");
+  const int readCh = std::min(nch, 3);
+  std::vector<float> pix(std::size_t(W * H * readCh));
+  if (!in->read_image(0, 0, 0, readCh, OIIO::TypeDesc::FLOAT, pix.data()))
+    throw MapError(path +
+                   ": cannot read pixels (truncated or corrupt file): " + oneLine(in->geterror()));
+  // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
+  if (in->has_error())
+    throw MapError(path + ": truncated or corrupt file: " + oneLine(in->geterror()));
+  in->close();
+
+  const OIIO::TypeDesc base = OIIO::TypeDesc(OIIO::TypeDesc::BASETYPE(spec.format.basetype));
+  RgbImage img;
+  img.width = int(W);
+  img.height = int(H);
+  img.integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
+                  base == OIIO::TypeDesc::DOUBLE);
+  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+  const bool linearise =
+      decodeSrgb && img.integer && !(cs == "Linear" || cs == "linear" || cs == "scene_linear");
+  float lut[256];
+  for (int k = 0; k < 256; ++k) lut[k] = srgbToLinear(float(k) / 255.0f);
+  const bool eightBit = base == OIIO::TypeDesc::UINT8;
+  img.rgb.resize(std::size_t(W * H * 3));
+  tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
+    for (std::int64_t x = 0; x < W; ++x) {
+      const float* p = pix.data() + (y * W + x) * readCh;
+      float* o = img.rgb.data() + (y * W + x) * 3;
+      for (int c = 0; c < 3; ++c) {
+        const float v = p[readCh == 3 ? c : 0];
+        o[c] = !linearise ? v
+               : eightBit ? lut[std::clamp(int(std::lround(v * 255.0f)), 0, 255)]
+                          : srgbToLinear(v);
+      }
+    }
+  });
+  return img;
+}
+
+EnvMap cubeFromFaces(const std::array<const RgbImage*, kCubeFaceCount>& faces) {
+  int size = 0, first = -1;
+  for (int f = 0; f < kCubeFaceCount; ++f) {
+    const RgbImage* img = faces[f];
+    if (!img) continue;
+    const std::string name = cubeFaceName(CubeFace(f));
+    if (img->width != img->height)
+      throw MapError(name + " face: " + std::to_string(img->width) + " x " +
+                     std::to_string(img->height) + " is not square");
+    if (first < 0) {
+      size = img->width, first = f;
+    } else if (img->width != size) {
+      throw MapError(name + " face: " + std::to_string(img->width) + " x " +
+                     std::to_string(img->height) + " differs from the " +
+                     cubeFaceName(CubeFace(first)) + " face's " + std::to_string(size) + " x " +
+                     std::to_string(size));
+    }
+  }
+  if (first < 0) throw MapError("cube: no face given");
+  // N = round(2 / delta) = size: every texel of the layout is a texel of a face.
+  const Layout layout = Layout::fromDelta(LayoutKind::Cube, 2.0 / size, 0);
+  if (layout.height() != size)
+    throw MapError("cube: a face of " + std::to_string(size) + " texels");
+  EnvMap m = allocateEnvMap(layout, Fill::Zero);
+  tbb::parallel_for(0, layout.height(), [&](int j) {
+    for (int i = 0; i < layout.width(); ++i) {
+      const CubeFacePoint p = cubeFacePoint(layout.texelDirection(i, j));
+      const RgbImage* img = faces[int(p.face)];
+      if (!img) continue;
+      // A texel centre maps to a texel centre (a signed permutation of the face coordinates).
+      const int x = std::clamp(int(std::lround((p.s + 1.0) * 0.5 * size - 0.5)), 0, size - 1);
+      const int y = std::clamp(int(std::lround((p.t + 1.0) * 0.5 * size - 0.5)), 0, size - 1);
+      const float* src = img->rgb.data() + (std::size_t(y) * size + x) * 3;
+      float* dst = m.texel(i, j);
+      dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+    }
+  });
+  return m;
+}
+
+EnvMap loadCubeFaces(const std::array<std::string, kCubeFaceCount>& paths, std::int64_t maxBytes,
+                     const ProgressFn& progress) {
+  std::array<RgbImage, kCubeFaceCount> images;
+  std::array<const RgbImage*, kCubeFaceCount> faces{};
+  std::string source = "cube:";
+  std::int64_t bytes = 0;
+  for (int f = 0; f < kCubeFaceCount; ++f) {
+    source += f ? ", " : " ";
+    if (paths[f].empty()) {
+      source += "-";
+      continue;
+    }
+    images[f] = readRgbImage(paths[f], true, maxBytes - bytes);
+    bytes += std::int64_t(images[f].rgb.size() * sizeof(float));
+    faces[f] = &images[f];
+    source += std::filesystem::path(paths[f]).filename().string();
+    if (progress) progress(double(f + 1) / kCubeFaceCount);
+  }
+  EnvMap m;
+  try {
+    m = cubeFromFaces(faces);
+  } catch (const MapError& e) {
+    // Name the file of the face that does not fit.
+    std::string msg = e.what();
+    for (int f = 0; f < kCubeFaceCount; ++f)
+      if (msg.rfind(std::string(cubeFaceName(CubeFace(f))) + " face", 0) == 0)
+        throw MapError(paths[f] + ": " + msg);
+    throw;
+  }
+  m.meta.source = source;
+  m.meta.pixelType = PixelType::Half;
+  for (const RgbImage& img : images)
+    if (!img.rgb.empty() && !img.integer) m.meta.pixelType = PixelType::Float;
+  return m;
+}
+
+}  // namespace occ
