@@ -2,6 +2,7 @@
 // would see (docs/script-format.md). Exit 0 when every expectation holds, 1 when one fails or the
 // tour or a map does not load, 2 for an invalid script or command line.
 #include "engine/play/player.hpp"
+#include "engine/tour/build.hpp"
 #include "src/cli.hpp"
 #include "src/cli_picture.hpp"
 #include "src/cli_progress.hpp"
@@ -112,6 +113,7 @@ int run(const Options& o) {
     std::cerr << e.what() << "\n";
     return 1;
   }
+  for (const auto& d : occ::builtMapDiagnostics(*playback->tour, occ::Severity::Warning)) std::cerr << d.str() << "\n";
   occ::PlayOptions po;
   po.outDir = o.out;
   if (!o.quality.empty()) po.quality = o.quality;

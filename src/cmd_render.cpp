@@ -122,6 +122,7 @@ int run(const Args& args) {
   occ::ViewLimits limits = occ::hardLimits();
   if (isTourPath(a.map)) {
     const occ::NodeRenderDefaults d = occ::resolveTourNode(a.map, a.node);
+    for (const auto& w : d.warnings) std::cerr << w.str() << "\n";
     a.map = d.map;
     if (!a.yawOpt->count()) a.yaw = d.view.yaw;
     if (!a.pitchOpt->count()) a.pitch = d.view.pitch;

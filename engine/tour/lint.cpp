@@ -1,6 +1,7 @@
 #include "engine/tour/lint.hpp"
 
 #include "engine/maps/map_file.hpp"
+#include "engine/tour/build.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -35,11 +36,21 @@ std::string jsonEscape(const std::string& s) {
   std::string o;
   for (unsigned char c : s) {
     switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\r': o += "\\r"; break;
-      case '\t': o += "\\t"; break;
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -55,7 +66,8 @@ std::string jsonEscape(const std::string& s) {
 
 }  // namespace
 
-void lintGraph(const Tour& t, const std::vector<double>& resolutions, std::vector<Diagnostic>& out) {
+void lintGraph(const Tour& t, const std::vector<double>& resolutions,
+               std::vector<Diagnostic>& out) {
   const int n = int(t.nodes.size());
   if (n == 0) return;
 
@@ -82,13 +94,12 @@ void lintGraph(const Tour& t, const std::vector<double>& resolutions, std::vecto
     for (const auto& h : node.hotspots) {
       if (h.isLink() && h.targetIndex != i) {
         const auto& back = t.nodes[h.targetIndex].hotspots;
-        const bool wayBack = std::any_of(back.begin(), back.end(), [&](const Hotspot& b) {
-          return b.targetIndex == i;
-        });
+        const bool wayBack = std::any_of(back.begin(), back.end(),
+                                         [&](const Hotspot& b) { return b.targetIndex == i; });
         if (!wayBack)
           add(out, t, h.targetMark, Severity::Warning, "no-way-back",
-              "link '" + h.id + "' from '" + node.id + "' to '" + h.target + "' has no way back ('" +
-                  h.target + "' has no link to '" + node.id + "')");
+              "link '" + h.id + "' from '" + node.id + "' to '" + h.target +
+                  "' has no way back ('" + h.target + "' has no link to '" + node.id + "')");
       }
       const ViewLimits& l = node.limits;
       if (h.pitch < l.pitchMin || h.pitch > l.pitchMax)
@@ -105,6 +116,12 @@ void lintGraph(const Tour& t, const std::vector<double>& resolutions, std::vecto
       add(out, t, node.mapMark, Severity::Warning, "path-outside-tour",
           "map '" + node.mapAsWritten + "' is outside the tour's folder (" + t.dir +
               "): the tour will break when the folder is moved or shared");
+    if (node.panorama)
+      for (std::size_t f = 0; f < node.panorama->files.size(); ++f)
+        if (!node.panorama->files[f].empty() && leavesFolder(node.panorama->files[f], t.dir))
+          add(out, t, node.panorama->mark, Severity::Warning, "path-outside-tour",
+              "photo '" + node.panorama->filesAsWritten[f] + "' is outside the tour's folder (" +
+                  t.dir + "): occ build will not find it when the folder is moved or shared");
   }
 
   // Resolution: each map against the median of the tour's maps, in texel size (radians), which
@@ -145,7 +162,12 @@ LintResult lintTour(const std::string& path, const LintOptions& options) {
         } catch (const std::exception& e) {
           add(r.diagnostics, t, n.mapMark, Severity::Error, "unreadable-map",
               "node '" + n.id + "': map file unreadable: " + e.what());
+          continue;
         }
+        // A map built from a panorama: stale, or its photo gone (missing maps were reported by
+        // loading).
+        for (auto& d : builtMapDiagnostics(t, Severity::Error, int(i)))
+          r.diagnostics.push_back(std::move(d));
       }
     }
     lintGraph(t, res, r.diagnostics);
@@ -159,7 +181,8 @@ LintResult lintTour(const std::string& path, const LintOptions& options) {
 }
 
 std::string lintJson(const std::string& file, const LintResult& r) {
-  std::string o = "{\"file\": \"" + jsonEscape(file) + "\", \"errors\": " + std::to_string(r.errors) +
+  std::string o = "{\"file\": \"" + jsonEscape(file) +
+                  "\", \"errors\": " + std::to_string(r.errors) +
                   ", \"warnings\": " + std::to_string(r.warnings) + ", \"diagnostics\": [";
   for (size_t i = 0; i < r.diagnostics.size(); ++i) {
     const Diagnostic& d = r.diagnostics[i];

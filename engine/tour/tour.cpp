@@ -1,5 +1,7 @@
 #include "engine/tour/tour.hpp"
 
+#include "engine/tour/build.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -84,7 +86,7 @@ NodeRenderDefaults resolveTourNode(const std::string& tourPath, const std::strin
     }
   }
   const TourNode& n = t.nodes[i];
-  return {n.map, n.view, n.limits, n.exposure};
+  return {n.map, n.view, n.limits, n.exposure, builtMapDiagnostics(t, Severity::Warning, i)};
 }
 
 }  // namespace occ

@@ -158,6 +158,9 @@ struct NodeRenderDefaults {
   Camera view;
   ViewLimits limits;
   double exposure = 0.0;
+  // The node's map is built from a panorama and stale (engine/tour/build.hpp): one warning
+  // saying to run occ build.
+  std::vector<Diagnostic> warnings;
 };
 // Loads the tour (TourError when it does not load) and resolves a node; `nodeId` empty means the
 // tour's start node. Throws std::runtime_error "TOUR: no node 'x' (did you mean 'y'?)".

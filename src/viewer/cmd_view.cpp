@@ -5,6 +5,7 @@
 #include "src/viewer/window.hpp"
 
 #include "engine/play/script.hpp"
+#include "engine/tour/build.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -73,6 +74,7 @@ int run(const Args& a) {
   }
   occ::cli::requireReadableFile(input);
   auto tour = std::make_shared<const occ::Tour>(occ::viewer::openTourOrMap(input, a.node));
+  for (const auto& d : occ::builtMapDiagnostics(*tour, occ::Severity::Warning)) std::cerr << d.str() << "\n";
   try {
     return occ::viewer::runViewer(tour, o);
   } catch (const occ::viewer::NoDisplay& e) {
