@@ -23,7 +23,7 @@ PACKAGES=(
   libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxsimd-dev
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri xvfb xauth
-  hugin-tools python3 python3-matplotlib clang libclang-rt-14-dev ccache
+  hugin-tools python3 python3-matplotlib clang libclang-rt-14-dev ccache parallel
 )
 
 as_root() {
