@@ -1,5 +1,5 @@
 # One static library per module; dependencies run one way (docs/style):
-# geometry <- maps <- scene, render <- tour <- play.
+# geometry <- maps <- scene, render <- tour <- play, author.
 function(occ_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
@@ -20,6 +20,7 @@ occ_module(scene DEPS occ_maps yaml-cpp TBB::tbb)
 occ_module(render DEPS occ_maps TBB::tbb Threads::Threads)
 occ_module(tour DEPS occ_render yaml-cpp)
 occ_module(play DEPS occ_tour yaml-cpp)
+occ_module(author DEPS occ_tour yaml-cpp)
 
 # The ray caster's hot loop is vectorised with xsimd; AVX2 + FMA when this machine runs them
 # (the target CPU is the one CI runs on), otherwise xsimd's SSE baseline.

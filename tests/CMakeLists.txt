@@ -35,7 +35,7 @@ function(occ_tests module)
   occ_add_gtests(occ_test_${module} ${module})
 endfunction()
 
-foreach(m geometry maps scene render tour play)
+foreach(m geometry maps scene render tour play author)
   occ_tests(${m})
 endforeach()
 # The render tests measure accuracy against the synthetic scenes' exact radiance.

@@ -105,6 +105,7 @@ RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t max
   img.height = int(H);
   img.integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
                   base == OIIO::TypeDesc::DOUBLE);
+  img.bits = int(base.size()) * 8;
   const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
   const bool linearise =
       decodeSrgb && img.integer && !(cs == "Linear" || cs == "linear" || cs == "scene_linear");

@@ -41,6 +41,7 @@ struct RgbImage {
   int width = 0, height = 0;
   std::vector<float> rgb;
   bool integer = false;  // stored as integers (8 or 16 bit) in its file
+  int bits = 32;         // bits a channel in its file: 8, 16 (integers) or 16, 32 (floats)
 };
 
 // Reads any image OpenImageIO reads into RGB (greyscale becomes grey RGB, alpha and further

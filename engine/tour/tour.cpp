@@ -48,7 +48,7 @@ std::optional<std::pair<double, double>> worldDirection(const Vec3d& from, const
   return std::make_pair(wrapDegrees(radToDeg(std::atan2(d.x, -d.z))), radToDeg(std::atan2(d.y, h)));
 }
 
-std::string buildCachePath(const std::string& tourFile, const std::string& nodeId) {
+std::string safeFileStem(const std::string& nodeId) {
   // A file name from the id: safe characters kept, others replaced, and then (so that two ids
   // never share a name) a hash of the whole id appended. A leading '.' is replaced too: no
   // hidden files, no "..".
@@ -67,6 +67,11 @@ std::string buildCachePath(const std::string& tourFile, const std::string& nodeI
     std::snprintf(buf, sizeof buf, "-%08llx", (unsigned long long)(h & 0xffffffffull));
     name += buf;
   }
+  return name;
+}
+
+std::string buildCachePath(const std::string& tourFile, const std::string& nodeId) {
+  const std::string name = safeFileStem(nodeId);
   const std::string stem = fs::path(tourFile).stem().string();
   return (fs::path(kBuildCacheFolder) / (stem.empty() ? "tour" : stem) / (name + ".exr")).string();
 }

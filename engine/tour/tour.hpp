@@ -115,6 +115,8 @@ struct Tour {
 // tour's folder.
 inline constexpr const char* kBuildCacheFolder = ".occ-cache";
 std::string buildCachePath(const std::string& tourFile, const std::string& nodeId);
+// The file name (without extension) buildCachePath gives a node id.
+std::string safeFileStem(const std::string& nodeId);
 
 // The defaults a tour gets when it sets none (docs/tour-format.md).
 Camera defaultView();                // yaw 0, pitch 0, fov 90

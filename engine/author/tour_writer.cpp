@@ -1,0 +1,166 @@
+// An imported tour as a tour file (docs/tour-format.md): every string double-quoted with YAML's
+// escapes, numbers at ten significant digits, hotspots one flow mapping a line.
+#include "engine/author/import.hpp"
+#include "engine/author/import_util.hpp"
+
+#include <filesystem>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace occ {
+
+namespace {
+
+using import_util::fmt;
+
+// A YAML double-quoted scalar. Printable UTF-8 stays as it is; control characters, C1
+// controls, U+2028/2029 and U+FEFF (which YAML does not allow unescaped) are escaped.
+std::string q(const std::string& s) {
+  std::string o = "\"";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const unsigned char c = s[i];
+    char b[12];
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += char(c);
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (c == '\t') {
+      o += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      o += b;
+    } else if (c >= 0x80) {
+      // Decode one UTF-8 sequence to look at its code point.
+      const int n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 1;
+      unsigned cp = n == 1 ? 0xFFFD : c & (0x7F >> n);
+      bool ok = n > 1 && i + n <= s.size();
+      for (int k = 1; ok && k < n; ++k) {
+        const unsigned char d = s[i + k];
+        ok = (d & 0xC0) == 0x80;
+        cp = (cp << 6) | (d & 0x3F);
+      }
+      if (!ok) {
+        o += "\\uFFFD";  // not UTF-8: the replacement character
+        continue;
+      }
+      if ((cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029 || cp == 0xFEFF) {
+        std::snprintf(b, sizeof b, "\\u%04X", cp);
+        o += b;
+      } else {
+        o.append(s, i, std::size_t(n));
+      }
+      i += std::size_t(n - 1);
+    } else {
+      o += char(c);
+    }
+  }
+  return o + "\"";
+}
+
+std::string pair(const std::pair<double, double>& p) {
+  return std::string("[").append(fmt(p.first)).append(", ").append(fmt(p.second)).append("]");
+}
+
+std::string transition(const TransitionSpec& t) {
+  return std::string("{type: ") + (t.type == TransitionType::Cut ? "cut" : "blend") +
+         ", duration: " + fmt(t.duration) + "}";
+}
+
+std::string autorotate(const Autorotate& a) {
+  return "{speed: " + fmt(a.speed) + ", after: " + fmt(a.after) + "}";
+}
+
+std::string relative(const std::string& file, const fs::path& outDir) {
+  if (file.empty()) return "";
+  const fs::path rel = fs::path(file).lexically_relative(outDir);
+  return rel.empty() ? file : rel.string();
+}
+
+std::string panorama(const ImportedNode& n, const fs::path& outDir) {
+  const PanoramaSource& p = n.panorama;
+  if (p.kind == PanoramaSource::Kind::Cube) {
+    std::string s = "{cube: [";
+    for (std::size_t f = 0; f < p.files.size(); ++f) {
+      if (f) s += ", ";
+      s += p.files[f].empty() ? "null" : q(relative(p.files[f], outDir));
+    }
+    s += "]";
+    if (p.horizonPitch != 0 || p.horizonRoll != 0)
+      s += ", horizon: {pitch: " + fmt(p.horizonPitch) + ", roll: " + fmt(p.horizonRoll) + "}";
+    return s + "}";
+  }
+  const std::string image = q(relative(p.files[0], outDir));
+  if (!p.hfov && !p.vfov && p.horizonPitch == 0 && p.horizonRoll == 0) return image;
+  std::string s = "{image: " + image;
+  if (p.hfov) s += ", hfov: " + fmt(*p.hfov);
+  if (p.vfov) s += ", vfov: " + fmt(*p.vfov);
+  if (p.vOffset != 0) s += ", v_offset: " + fmt(p.vOffset);
+  if (p.horizonPitch != 0 || p.horizonRoll != 0)
+    s += ", horizon: {pitch: " + fmt(p.horizonPitch) + ", roll: " + fmt(p.horizonRoll) + "}";
+  return s + "}";
+}
+
+}  // namespace
+
+std::string tourYaml(const ImportedTour& t, const std::string& outDirIn) {
+  const fs::path outDir = fs::absolute(outDirIn).lexically_normal();
+  std::ostringstream o;
+  o << "# Imported by occ import " << t.source << " from "
+    << relative(fs::absolute(t.configFile).lexically_normal().string(), outDir)
+    << ".\n# Next: occ build tour.yaml (converts the photos into maps), then occ lint tour.yaml.\n";
+  o << "occ_tour: 1\n";
+  if (!t.title.empty()) o << "title: " << q(t.title) << "\n";
+  o << "start: " << q(t.start) << "\n";
+  o << "defaults:\n";
+  if (t.fov) o << "  view: {fov: " << fmt(*t.fov) << "}\n";
+  if (t.fovLimits) o << "  limits: {fov: " << pair(*t.fovLimits) << "}\n";
+  o << "  transition: " << transition(t.transition) << "\n";
+  if (t.autorotate) o << "  autorotate: " << autorotate(*t.autorotate) << "\n";
+  o << "nodes:\n";
+  for (const ImportedNode& n : t.nodes) {
+    o << "  - id: " << q(n.id) << "\n";
+    if (!n.title.empty()) o << "    title: " << q(n.title) << "\n";
+    o << "    panorama: " << panorama(n, outDir) << "\n";
+    if (n.north != 0) o << "    north: " << fmt(n.north) << "\n";
+    if (n.yaw || n.pitch || n.fov) {
+      std::string v;
+      if (n.yaw) v += "yaw: " + fmt(*n.yaw);
+      if (n.pitch) v += std::string(v.empty() ? "" : ", ") + "pitch: " + fmt(*n.pitch);
+      if (n.fov) v += std::string(v.empty() ? "" : ", ") + "fov: " + fmt(*n.fov);
+      o << "    view: {" << v << "}\n";
+    }
+    if (n.yawLimits || n.pitchLimits || n.fovLimits) {
+      std::string l;
+      if (n.yawLimits) l += "yaw: " + pair(*n.yawLimits);
+      if (n.pitchLimits) l += std::string(l.empty() ? "" : ", ") + "pitch: " + pair(*n.pitchLimits);
+      if (n.fovLimits) l += std::string(l.empty() ? "" : ", ") + "fov: " + pair(*n.fovLimits);
+      o << "    limits: {" << l << "}\n";
+    }
+    if (n.autorotate) o << "    autorotate: " << autorotate(*n.autorotate) << "\n";
+    if (n.hotspots.empty()) continue;
+    o << "    hotspots:\n";
+    for (const ImportedHotspot& h : n.hotspots) {
+      o << "      - {id: " << q(h.id);
+      if (!h.title.empty()) o << ", title: " << q(h.title);
+      if (!h.target.empty()) o << ", target: " << q(h.target);
+      if (!h.text.empty()) o << ", text: " << q(h.text);
+      if (!h.url.empty()) o << ", url: " << q(h.url);
+      o << ", yaw: " << fmt(h.yaw) << ", pitch: " << fmt(h.pitch);
+      const PartialView& v = h.targetView;
+      if (v.yaw || v.pitch || v.fov) {
+        std::string s;
+        if (v.yaw) s += "yaw: " + fmt(*v.yaw);
+        if (v.pitch) s += std::string(s.empty() ? "" : ", ") + "pitch: " + fmt(*v.pitch);
+        if (v.fov) s += std::string(s.empty() ? "" : ", ") + "fov: " + fmt(*v.fov);
+        o << ", target_view: {" << s << "}";
+      }
+      if (h.transition) o << ", transition: " << transition(*h.transition);
+      o << "}\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace occ
