@@ -384,9 +384,9 @@ struct Reader {
   // targetYaw / targetPitch / targetHfov; without them Pannellum arrives at the target's own view.
   void arrival(const Json& h, const std::string& fromScene, ImportedHotspot& s) const {
     const Json ty = h["targetYaw"], tp = h["targetPitch"], tf = h["targetHfov"];
-    const Config& target = configs.at(s.target);
+    const Camera& target = views.at(s.target);
     if (!ty.present()) {
-      s.targetView.yaw = numberOr(target, "yaw", 0);
+      s.targetView.yaw = target.yaw;
     } else if (ty.isString() && ty.string() == "sameAzimuth") {
       // occ's own arrival: the direction of travel kept in the world frame, turned by each
       // node's north (Pannellum: the view's yaw + this scene's northOffset - the target's).
@@ -400,7 +400,7 @@ struct Reader {
       s.targetView.yaw = ty.number();
     }
     if (!tp.present()) {
-      s.targetView.pitch = numberOr(target, "pitch", 0);
+      s.targetView.pitch = target.pitch;
     } else if (tp.isString() && tp.string() == "same") {
       tp.warn(
           "'same' (keep the pitch) is not carried over: occ arrives at the target's own view "
@@ -409,13 +409,14 @@ struct Reader {
       s.targetView.pitch = numberIn(tp, -90, 90);
     }
     if (!tf.present()) {
-      s.targetView.fov = numberOr(target, "hfov", 100);
+      s.targetView.fov = target.fov;
     } else if (!(tf.isString() && tf.string() == "same")) {  // same: occ keeps the user's fov
       s.targetView.fov = numberIn(tf, 0, 180, true);
     }
   }
 
   std::map<std::string, Config> configs;
+  std::map<std::string, Camera> views;  // each scene's initial view as Pannellum shows it
 };
 
 }  // namespace
@@ -428,7 +429,7 @@ ImportedTour readPannellum(const JsonDoc& doc, const ImportOptions& options) {
   if (!scenes.present() && !root["panorama"].present() && !root["cubeMap"].present() &&
       !root["multiRes"].present() && !def["panorama"].present())
     root.fail("not a Pannellum config: no 'scenes', 'panorama', 'cubeMap' or 'multiRes'");
-  Reader r{doc, options, fs::absolute(doc.file).parent_path(), {}, {}, {}};
+  Reader r{doc, options, fs::absolute(doc.file).parent_path(), {}, {}, {}, {}};
   const Json none;
   std::vector<std::pair<std::string, Json>> list;
   if (scenes.present()) {
@@ -477,29 +478,42 @@ ImportedTour readPannellum(const JsonDoc& doc, const ImportOptions& options) {
           .warn("no firstScene: the tour starts at the first scene, '" + t.start + "'", "default");
   }
 
+  // The nodes and their views first (a link arrives at its target's view), then the hotspots.
   for (const auto& [id, scene] : list) {
     const Config& c = r.configs[id];
     ImportedNode n;
     n.id = id;
     if (const Json* title = find(c, "title"); title && !title->isNull()) n.title = title->string();
     r.panorama(c, scene.present() ? scene : root, n);
-    const double yaw = numberOr(c, "yaw", 0),
-                 pitch = find(c, "pitch") ? numberIn(*find(c, "pitch"), -90, 90) : 0;
-    const double hfov = find(c, "hfov") ? numberIn(*find(c, "hfov"), 0, 180, true) : 100.0;
-    if (yaw != 0) n.yaw = yaw;
-    if (pitch != 0) n.pitch = pitch;
-    if (hfov != *t.fov) n.fov = hfov;
     const auto fl = std::make_pair(numberOr(c, "minHfov", 50), numberOr(c, "maxHfov", 120));
     if (!(fl.first > 0 && fl.second < 180 && fl.first <= fl.second))
       (find(c, "minHfov") ? *find(c, "minHfov") : *find(c, "maxHfov"))
           .fail("minHfov and maxHfov must make an interval within (0, 180)");
     if (fl != *t.fovLimits) n.fovLimits = fl;
+    // The view Pannellum shows: hfov within its limits, then yaw and pitch within the limits
+    // that fov gives.
+    const double hfov = std::clamp(
+        find(c, "hfov") ? numberIn(*find(c, "hfov"), 0, 180, true) : 100.0, fl.first, fl.second);
     r.limits(c, n, hfov);
+    double yaw = numberOr(c, "yaw", 0),
+           pitch = find(c, "pitch") ? numberIn(*find(c, "pitch"), -90, 90) : 0;
+    if (n.yawLimits) yaw = clampYawToArc(yaw, n.yawLimits->first, n.yawLimits->second);
+    if (n.pitchLimits) pitch = std::clamp(pitch, n.pitchLimits->first, n.pitchLimits->second);
+    r.views[id] = Camera{yaw, pitch, hfov};
+    if (yaw != 0) n.yaw = yaw;
+    if (pitch != 0) n.pitch = pitch;
+    if (hfov != *t.fov) n.fov = hfov;
     n.north = numberOr(c, "northOffset", 0);
     const auto ar = pannellumAutorotate(c);
     if (ar.has_value() != t.autorotate.has_value() ||
         (ar && (ar->speed != t.autorotate->speed || ar->after != t.autorotate->after)))
       n.autorotate = ar;
+    t.nodes.push_back(std::move(n));
+  }
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const auto& [id, scene] = list[k];
+    const Config& c = r.configs[id];
+    ImportedNode& n = t.nodes[k];
     const double fade = numberOr(c, "sceneFadeDuration", 0);
     if (const Json* hs = find(c, "hotSpots"); hs && !hs->isNull()) {
       hs->expectArray();
@@ -508,7 +522,6 @@ ImportedTour readPannellum(const JsonDoc& doc, const ImportOptions& options) {
     }
     import_util::nameHotspots(n);
     import_util::widenLimitsForHotspots(n, scene.present() ? scene : root);
-    t.nodes.push_back(std::move(n));
   }
   return t;
 }

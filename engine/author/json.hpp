@@ -34,6 +34,15 @@ class Json {
   Json() = default;
   Json(YAML::Node node, std::string path, const JsonDoc* doc)
       : node_(std::move(node)), path_(std::move(path)), doc_(doc) {}
+  Json(const Json&) = default;
+  // Rebinds: YAML::Node's own assignment would write the value into the node it refers to,
+  // changing the document.
+  Json& operator=(const Json& other) {
+    node_.reset(other.node_);
+    path_ = other.path_;
+    doc_ = other.doc_;
+    return *this;
+  }
 
   const std::string& path() const { return path_; }
   SourceMark mark() const;
