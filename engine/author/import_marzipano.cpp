@@ -32,7 +32,7 @@ struct View {
   double yaw = 0, pitch = 0, fov = 0;  // occ's terms
 };
 
-View initialView(const Json& scene, double aspect) {
+View initialView(const Json& scene, double aspect, double maxFov) {
   const Json p = scene["initialViewParameters"];
   View v;
   double vfov = kPi / 4;  // RectilinearView's default
@@ -50,7 +50,7 @@ View initialView(const Json& scene, double aspect) {
       p["roll"].warn("not carried over (occ's views have no roll)");
     warnOthers(p, {"yaw", "pitch", "fov", "roll"}, "not a view parameter occ has");
   }
-  v.fov = std::min(horizontalFov(radToDeg(vfov), aspect), 179.0);
+  v.fov = std::min(horizontalFov(radToDeg(vfov), aspect), maxFov);  // the Tool's limiter holds it
   return v;
 }
 
@@ -65,12 +65,12 @@ ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
   if (scenes.size() == 0) scenes.fail("no scenes");
   const fs::path dir = fs::absolute(doc.file).parent_path();
 
+  const double maxFov = std::min(kToolMaxHfov, horizontalFov(kToolMaxVfov, options.aspect));
   ImportedTour t;
   t.source = "marzipano";
   t.configFile = doc.file;
   if (root["name"].present()) t.title = root["name"].string();
   t.transition = {TransitionType::Blend, kSwitchSeconds};
-  const double maxFov = std::min(kToolMaxHfov, horizontalFov(kToolMaxVfov, options.aspect));
   warnOthers(root, {"scenes", "name", "settings"}, "not part of Marzipano's tour data");
   if (const Json s = root["settings"]; s.present()) {
     s.expectObject();
@@ -95,7 +95,7 @@ ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
     if (std::find(ids.begin(), ids.end(), id) != ids.end())
       s["id"].fail("the scene id '" + id + "' is given twice");
     ids.push_back(id);
-    views.push_back(initialView(s, options.aspect));
+    views.push_back(initialView(s, options.aspect, maxFov));
   }
   t.start = ids.front();
   double minFov = 20.0;
