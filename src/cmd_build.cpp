@@ -4,11 +4,14 @@
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
 
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include <unistd.h>
 
@@ -21,6 +24,7 @@ struct Options {
   bool force = false, dryRun = false, check = false;
   double maxMemoryGiB = 4;
   bool maxMemoryGiven = false;
+  int parallel = 2;
 };
 
 int run(const Options& o);
@@ -47,6 +51,10 @@ occ::cli::Register reg{
                                  "Refuse a node whose photo and map need more, GiB")
                       ->check(CLI::Range(0.001, 1024.0))
                       ->capture_default_str();
+       app.add_option("--parallel", o->parallel,
+                      "Photos converted at once (each on all cores), as the memory budget allows")
+           ->check(CLI::Range(1, 64))
+           ->capture_default_str();
        check->excludes(dry, jobs, force);
        dry->excludes(jobs);
        app.footer(
@@ -163,34 +171,77 @@ int run(const Options& o) {
   }
   occ::cli::ProgressBar bar("build");
   const auto budget = std::int64_t(o.maxMemoryGiB * double(std::int64_t(1) << 30));
-  int converted = 0;
-  std::vector<std::string> failures;  // printed once the bar is gone
-  double done = 0.0;
-  for (std::size_t k = 0; k < plan.size(); ++k) {
-    if (!plan[k].convert) continue;
-    const occ::TourNode& n = tour.nodes[plan[k].node];
-    const double from = done / total, to = (done + weight[k]) / total;
-    done += weight[k];
-    try {
-      occ::BuildResult r;
-      {
-        const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
-        r = occ::buildNodeMap(n, budget, bar.stage(from, to));
-      }
-      ++converted;
-      char line[512];
-      std::snprintf(line, sizeof line, "converted %s -> %s: %s, %d x %d texels, %s (%.1f s)\n",
-                    n.id.c_str(), n.mapAsWritten.c_str(), std::string(r.layout.name()).c_str(),
-                    r.layout.width(), r.layout.height(),
-                    r.pixelType == occ::PixelType::Half ? "half" : "float", r.seconds);
-      bar.print(line);
-    } catch (const std::exception& e) {
-      failures.push_back("occ build: node '" + n.id + "': " + e.what());
+  // Up to o.parallel photos at once, within the memory budget: a photo's decoding (JPEG, PNG) and
+  // parts of the writing run on one core, so a second photo keeps the other busy.
+  std::vector<std::size_t> queue;
+  std::vector<std::int64_t> need(plan.size(), 0);
+  for (std::size_t k = 0; k < plan.size(); ++k)
+    if (plan[k].convert)
+      queue.push_back(k), need[k] = occ::buildMemoryEstimate(tour.nodes[plan[k].node]);
+  std::vector<double> fraction(plan.size(), 0.0);
+  std::vector<std::string> failures(plan.size());  // printed once the bar is gone
+  std::mutex m;
+  std::condition_variable cv;
+  std::size_t next = 0;
+  std::int64_t inUse = 0;
+  int running = 0, converted = 0;
+  auto progress = [&](std::size_t k, double f) {
+    double sum = 0.0;
+    {
+      const std::lock_guard l(m);
+      fraction[k] = f;
+      for (std::size_t j = 0; j < plan.size(); ++j) sum += weight[j] * fraction[j];
     }
+    bar.update(sum / total);
+  };
+  auto worker = [&] {
+    for (;;) {
+      std::size_t k;
+      {
+        std::unique_lock l(m);
+        cv.wait(l, [&] {
+          return next == queue.size() || running == 0 || inUse + need[queue[next]] <= budget;
+        });
+        if (next == queue.size()) return;
+        k = queue[next++];
+        inUse += need[k];
+        ++running;
+      }
+      const occ::TourNode& n = tour.nodes[plan[k].node];
+      try {
+        const occ::BuildResult r =
+            occ::buildNodeMap(n, budget, [&progress, k](double f) { progress(k, f); });
+        char line[512];
+        std::snprintf(line, sizeof line, "converted %s -> %s: %s, %d x %d texels, %s (%.1f s)\n",
+                      n.id.c_str(), n.mapAsWritten.c_str(), std::string(r.layout.name()).c_str(),
+                      r.layout.width(), r.layout.height(),
+                      r.pixelType == occ::PixelType::Half ? "half" : "float", r.seconds);
+        bar.print(line);
+        const std::lock_guard l(m);
+        ++converted;
+      } catch (const std::exception& e) {
+        const std::lock_guard l(m);
+        failures[k] = "occ build: node '" + n.id + "': " + e.what();
+      }
+      {
+        const std::lock_guard l(m);
+        inUse -= need[k];
+        --running;
+      }
+      cv.notify_all();
+    }
+  };
+  {
+    const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
+    std::vector<std::thread> workers;
+    for (int w = 0; w < std::min<int>(o.parallel, int(queue.size())); ++w)
+      workers.emplace_back(worker);
+    for (auto& w : workers) w.join();
   }
   bar.finish();
-  for (const auto& f : failures) std::cerr << f << "\n";
-  const int failed = int(failures.size()) + gone;
+  int failed = gone;
+  for (const auto& f : failures)
+    if (!f.empty()) std::cerr << f << "\n", ++failed;
   std::printf("%d converted, %d up to date%s\n", converted, upToDate,
               failed ? (", " + std::to_string(failed) + " failed").c_str() : "");
   return failed > 0 ? 1 : 0;

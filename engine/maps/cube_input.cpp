@@ -128,6 +128,13 @@ RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t max
   return img;
 }
 
+std::pair<int, int> imageDimensions(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw MapError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
+  const OIIO::ImageSpec& spec = in->spec();
+  return {spec.width, spec.height};
+}
+
 EnvMap cubeFromFaces(const std::array<const RgbImage*, kCubeFaceCount>& faces) {
   int size = 0, first = -1;
   for (int f = 0; f < kCubeFaceCount; ++f) {

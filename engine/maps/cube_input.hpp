@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace occ {
@@ -51,6 +52,9 @@ struct RgbImage {
 // truncated or zero-size image, or one larger than maxBytes as float RGB.
 RgbImage readRgbImage(const std::string& path, bool decodeSrgb,
                       std::int64_t maxBytes = kDefaultMaxMapBytes);
+
+// Width and height of an image from its header (no pixels read); MapError when it does not open.
+std::pair<int, int> imageDimensions(const std::string& path);
 
 // Six faces (nullptr: a missing face, black) into a cube-layout map with guard 0: every face
 // present must be square and all of the same size. meta.source is left empty. Throws MapError

@@ -76,6 +76,11 @@ struct BuildResult {
 BuildResult buildNodeMap(const TourNode& node, std::int64_t maxBytes = 4 * kDefaultMaxMapBytes,
                          const ProgressFn& progress = {});
 
+// The memory buildNodeMap needs at its peak (the photo as float, the map, and its half copy for
+// writing), from the photos' headers: for running several at once within a budget. 0 when a
+// header does not read (buildNodeMap then says why).
+std::int64_t buildMemoryEstimate(const TourNode& node);
+
 // A panorama rotated by Pannellum's horizon correction (horizonPitch, horizonRoll, degrees) and,
 // for a latlong source, shifted up by vOffset degrees (a partial image centred off the horizon):
 // the result's texel in direction d holds the source's radiance in the direction the photo

@@ -82,6 +82,34 @@ EnvMap levelPanorama(const EnvMap& src, double horizonPitch, double horizonRoll,
   return out;
 }
 
+std::int64_t buildMemoryEstimate(const TourNode& node) {
+  const PanoramaSource& p = *node.panorama;
+  try {
+    std::int64_t photo = 0;
+    double delta = 0;
+    for (const auto& f : p.files) {
+      if (f.empty()) continue;
+      const auto [w, h] = imageDimensions(f);
+      photo = std::max<std::int64_t>(photo, std::int64_t(w) * h);
+      // The source's own resolution: an equirect's 2 pi / W (of the full panorama when partial),
+      // a cube face's 2 / N.
+      delta = p.kind == PanoramaSource::Kind::Cube ? 2.0 / w : degToRad(p.hfov.value_or(360.0)) / w;
+    }
+    if (p.kind == PanoramaSource::Kind::Cube) photo *= 6;
+    if (p.hfov || p.vfov)
+      photo = std::int64_t(kTwoPi / delta) * std::int64_t(kPi / delta);  // the full latlong
+    const ConvertSpec& c = node.convert;
+    if (c.width) delta = kTwoPi / *c.width;
+    if (c.delta) delta = *c.delta;
+    const bool level = p.horizonPitch != 0.0 || p.horizonRoll != 0.0 || p.vOffset != 0.0;
+    const std::int64_t map =
+        Layout::fromDelta(c.layout, delta, defaultGuard(c.layout)).texelCount();
+    return photo * 12 * (level ? 2 : 1) + map * 18;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 BuildResult buildNodeMap(const TourNode& node, std::int64_t maxBytes, const ProgressFn& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const PanoramaSource& p = *node.panorama;
