@@ -131,7 +131,7 @@ int run(const Options& o) {
     std::printf(o.check ? "%d stale, %d up to date%s\n" : "%d to convert, %d up to date%s\n",
                 toConvert, upToDate,
                 gone ? (", " + std::to_string(gone) + " without their photos").c_str() : "");
-    return o.check && (toConvert > 0 || gone > 0) ? 1 : 0;
+    return (o.check && toConvert > 0) || gone > 0 ? 1 : 0;
   }
 
   if (!o.jobs.empty()) {
