@@ -114,6 +114,18 @@ std::string faceExtension(const TiledCube& tc) {
 
 }  // namespace
 
+void placeFaces(ImportedTour& tour, const std::string& outDir) {
+  for (ImportedNode& n : tour.nodes) {
+    if (!n.tiles) continue;
+    const std::string ext = faceExtension(*n.tiles);
+    n.panorama.files.clear();
+    for (int f = 0; f < kCubeFaceCount; ++f)
+      n.panorama.files.push_back((fs::path(outDir) / "faces" / safeFileStem(n.id) /
+                                  (std::string(cubeFaceName(CubeFace(f))) + ext))
+                                     .string());
+  }
+}
+
 ImportResult importTour(ImportFormat format, const std::string& config, const std::string& outDirIn,
                         const ImportOptions& options, const ProgressFn& progress) {
   const auto doc = loadJson(
@@ -135,17 +147,11 @@ ImportResult importTour(ImportFormat format, const std::string& config, const st
     for (std::size_t i = 0; i < n.panorama.files.size(); ++i)
       if (!n.panorama.files[i].empty()) requireFile(n.panorama.files[i], n.filePaths[i]);
     if (!n.tiles) continue;
-    const std::string ext = faceExtension(*n.tiles);
-    n.panorama.files.clear();
-    for (int f = 0; f < kCubeFaceCount; ++f) {
+    for (int f = 0; f < kCubeFaceCount; ++f, ++faces)
       for (const auto& row : n.tiles->tiles[f])
         for (const auto& tile : row) requireFile(tile, n.tiles->tilePaths[f].front());
-      n.panorama.files.push_back(
-          (outDir / "faces" / safeFileStem(n.id) / (std::string(cubeFaceName(CubeFace(f))) + ext))
-              .string());
-      ++faces;
-    }
   }
+  placeFaces(tour, outDir.string());
   const std::string text = tourYaml(tour, outDir.string());
   // The tour must load as written (a failure here is a bug of the writer, said as such).
   TourLoadOptions lo;

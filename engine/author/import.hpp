@@ -39,6 +39,10 @@ struct ImportedHotspot {
   std::optional<TransitionSpec> transition;
 };
 
+// More tiles a face side than any viewer makes (Pannellum's and Marzipano's tools cut 8192-pixel
+// faces into 16 or 32): a config asking for more is refused rather than listed.
+inline constexpr int kMaxTilesPerSide = 256;
+
 // Six faces to assemble from tiles, for a tiled scene.
 struct TiledCube {
   int faceSize = 0, tileSize = 0;
@@ -74,6 +78,10 @@ struct ImportedTour {
 // unknown config.
 ImportedTour readPannellum(const JsonDoc& doc, const ImportOptions& options);
 ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options);
+
+// Where the faces of each tiled node go: OUTDIR/faces/<node>/front.png (or .exr for float
+// tiles), ...; sets the node's panorama files to them.
+void placeFaces(ImportedTour& tour, const std::string& outDir);
 
 // The tour file's text for a tour written to outDir (paths relative to it).
 std::string tourYaml(const ImportedTour& tour, const std::string& outDir);

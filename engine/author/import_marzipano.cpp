@@ -92,6 +92,7 @@ ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
     s.expectObject();
     if (!s["id"].present()) s.fail("a scene needs an id");
     const std::string id = s["id"].string();
+    if (id.empty()) s["id"].fail("a scene id must not be empty (occ's node ids are not)");
     if (std::find(ids.begin(), ids.end(), id) != ids.end())
       s["id"].fail("the scene id '" + id + "' is given twice");
     ids.push_back(id);
@@ -142,6 +143,9 @@ ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
     tc.faceSize = int(size);
     tc.tileSize = int(tile);
     const int count = (tc.faceSize + tc.tileSize - 1) / tc.tileSize;
+    if (count > kMaxTilesPerSide)
+      level.fail("more than " + std::to_string(kMaxTilesPerSide) + " tiles a side (" +
+                 std::to_string(count) + ")");
     const char letters[] = {'f', 'r', 'b', 'l', 'u', 'd'};
     auto subst = [](std::string p, const std::string& what, const std::string& with) {
       for (auto at = p.find(what); at != std::string::npos; at = p.find(what, at + with.size()))

@@ -277,6 +277,9 @@ struct Reader {
     t.faceSize = size;
     t.tileSize = tile;
     const int count = (size + tile - 1) / tile;
+    if (count > kMaxTilesPerSide)
+      m.fail("more than " + std::to_string(kMaxTilesPerSide) + " tiles a side (" +
+             std::to_string(count) + ")");
     const char letters[] = {'f', 'r', 'b', 'l', 'u', 'd'};
     auto once = [](std::string s, const std::string& what, const std::string& with) {
       const auto at = s.find(what);
@@ -312,7 +315,9 @@ struct Reader {
     };
     const double minYaw = numberOr(c, "minYaw", -180), maxYaw = numberOr(c, "maxYaw", 180);
     if (maxYaw - minYaw < 360) {
-      if (!(maxYaw > minYaw)) find(c, "maxYaw")->fail("maxYaw must be greater than minYaw");
+      if (!(maxYaw > minYaw))
+        (find(c, "maxYaw") ? *find(c, "maxYaw") : *find(c, "minYaw"))
+            .fail("maxYaw must be greater than minYaw");
       n.yawLimits = centre(minYaw, maxYaw, hfov);
     }
     const Json* minP = find(c, "minPitch");
@@ -442,6 +447,7 @@ ImportedTour readPannellum(const JsonDoc& doc, const ImportOptions& options) {
   }
   for (const auto& [id, scene] : list) {
     if (scenes.present()) scene.expectObject();
+    if (id.empty()) scene.fail("a scene id must not be empty (occ's node ids are not)");
     r.sceneIds.push_back(id);
     r.configs[id] = merge(def, scene, root);
     r.sceneNorth[id] =
