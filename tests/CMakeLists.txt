@@ -41,7 +41,7 @@ function(occ_runs_binary target)
   add_dependencies(${target} occ)
   target_compile_definitions(${target} PRIVATE OCC_BINARY="$<TARGET_FILE:occ>")
 endfunction()
-set(OCC_BINARY_TEST_MODULES maps scene tour)  # modules whose tests run occ
+set(OCC_BINARY_TEST_MODULES maps scene tour author)  # modules whose tests run occ
 function(occ_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
   if(NOT srcs)
@@ -59,7 +59,7 @@ function(occ_tests module)
   endif()
 endfunction()
 
-foreach(m io diag geometry maps scene render tour play)
+foreach(m io diag geometry maps scene render tour play author)
   occ_tests(${m})
 endforeach()
 # The render tests measure accuracy against the synthetic scenes' exact radiance.

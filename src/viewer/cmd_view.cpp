@@ -6,6 +6,7 @@
 
 #include "engine/io/path.hpp"
 #include "engine/play/script.hpp"
+#include "engine/tour/build.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -68,6 +69,7 @@ int run(const Args& a) {
   }
   occ::cli::requireReadableFile(input);
   auto tour = std::make_shared<const occ::Tour>(occ::viewer::openTourOrMap(input, a.node));
+  for (const auto& d : occ::builtMapDiagnostics(*tour, occ::Severity::Warning)) std::cerr << d.str() << "\n";
   try {
     return occ::viewer::runViewer(tour, o);
   } catch (const occ::viewer::NoDisplay& e) {
