@@ -1,4 +1,4 @@
-# One static library per module; dependencies run one way (docs/style):
+# One static library per module; dependencies run one way (docs/architecture.md):
 # geometry <- maps <- scene, render <- tour <- play, author.
 function(occ_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})

@@ -3,10 +3,10 @@
 // failure at any step leaves OUTDIR as it was.
 #include "engine/author/import.hpp"
 
+#include "engine/io/image.hpp"
 #include "engine/maps/cube_input.hpp"
 #include "engine/maps/map_file.hpp"
 
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -90,15 +90,9 @@ void assembleFace(const TiledCube& tc, int face, const std::string& tmpPath,
         std::copy_n(tile.rgb.data() + std::size_t(j) * w * 3, std::size_t(w) * 3,
                     pixels.data() + ((std::size_t(y) * ts + j) * n + std::size_t(x) * ts) * 3);
     }
-  const OIIO::TypeDesc type = !integer   ? OIIO::TypeDesc::FLOAT
-                              : bits > 8 ? OIIO::TypeDesc::UINT16
-                                         : OIIO::TypeDesc::UINT8;
-  auto out = OIIO::ImageOutput::create(finalPath);  // the format from the final name's extension
-  if (!out) throw MapError(finalPath + ": cannot write: " + OIIO::geterror());
-  OIIO::ImageSpec spec(n, n, 3, type);
-  if (!out->open(tmpPath, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
-      !out->close())
-    throw MapError(finalPath + ": cannot write: " + out->geterror());
+  const StoredAs as = !integer ? StoredAs::Float : bits > 8 ? StoredAs::UInt16 : StoredAs::UInt8;
+  // The format from the final name's extension; the temporary file is renamed at the end.
+  writeImageStored(tmpPath, n, n, 3, pixels.data(), as, finalPath);
 }
 
 // A tiled scene's faces are PNG when its first tile is an integer format (8 or 16 bit), else EXR.

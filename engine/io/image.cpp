@@ -33,14 +33,15 @@ struct ReadProgress {
 };
 
 void write(const std::string& path, std::string_view format, OIIO::ImageSpec spec,
-           const void* pixels) {
+           const void* pixels, OIIO::TypeDesc given = OIIO::TypeDesc::UNKNOWN) {
+  if (given == OIIO::TypeDesc::UNKNOWN) given = spec.format;
   const std::string kind = format.empty() ? path : std::string(format);
   writeFileAtomically(path, [&](const std::string& tmp) {
     auto out = OIIO::ImageOutput::create(kind);
     if (!out) throw FileError(path + ": cannot write: " + oneLine(OIIO::geterror()));
     if (!out->open(tmp, spec))
       throw FileError(path + ": cannot write: " + oneLine(out->geterror()));
-    if (!out->write_image(spec.format, pixels) || !out->close())
+    if (!out->write_image(given, pixels) || !out->close())
       throw FileError(path + ": write failed: " + oneLine(out->geterror()));
   });
 }
@@ -62,6 +63,7 @@ ImageReader::ImageReader(const std::string& path) : path_(path), in_(std::make_u
   info_.integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
                     base == OIIO::TypeDesc::DOUBLE);
   info_.uint8 = base == OIIO::TypeDesc::UINT8;
+  info_.bits = int(base.size()) * 8;
   const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
   info_.linear = cs == "Linear" || cs == "linear" || cs == "scene_linear";
 }
@@ -108,6 +110,16 @@ void writeImage(const std::string& path, int width, int height, int channels, co
   OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::FLOAT);
   spec.attribute("compression", "zip");
   write(path, format, spec, linear);
+}
+
+void writeImageStored(const std::string& path, int width, int height, int channels,
+                      const float* values, StoredAs as, std::string_view format) {
+  const OIIO::TypeDesc type = as == StoredAs::UInt8    ? OIIO::TypeDesc::UINT8
+                              : as == StoredAs::UInt16 ? OIIO::TypeDesc::UINT16
+                                                       : OIIO::TypeDesc::FLOAT;
+  OIIO::ImageSpec spec(width, height, channels, type);
+  if (as == StoredAs::Float) spec.attribute("compression", "zip");
+  write(path, format, spec, values, OIIO::TypeDesc::FLOAT);
 }
 
 }  // namespace occ

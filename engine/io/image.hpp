@@ -21,6 +21,7 @@ struct ImageInfo {
   bool integer = false;  // stored as integers (8-bit, 16-bit, ...), else as floating point
   bool uint8 = false;    // stored as 8-bit unsigned integers (most PNG and JPEG files)
   bool linear = false;   // the file says its values are linear light (oiio:ColorSpace)
+  int bits = 32;         // bits a channel in the file: 8, 16 (integers, half) or 32
 };
 
 // An image file open for reading: the header is read on construction, the pixels by read(), so
@@ -65,5 +66,12 @@ void writeImage(const std::string& path, int width, int height, int channels,
                 const std::uint8_t* srgb8, std::string_view format = {});
 void writeImage(const std::string& path, int width, int height, int channels, const float* linear,
                 std::string_view format = {});
+
+// How writeImageStored keeps float values: 8 or 16-bit integers (values in [0, 1] scaled to the
+// integer range, no transfer curve applied: for values already encoded, e.g. copied from an
+// 8-bit photograph) or 32-bit float.
+enum class StoredAs { UInt8, UInt16, Float };
+void writeImageStored(const std::string& path, int width, int height, int channels,
+                      const float* values, StoredAs as, std::string_view format = {});
 
 }  // namespace occ

@@ -1,6 +1,7 @@
 #include "engine/maps/cube_input.hpp"
 
-#include <OpenImageIO/imageio.h>
+#include "engine/io/image.hpp"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -11,13 +12,6 @@
 namespace occ {
 
 namespace {
-
-std::string oneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
-}
 
 // sRGB's decoding curve (the one loadPanoramaOrMap applies).
 float srgbToLinear(float c) {
@@ -79,11 +73,10 @@ RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t max
   if (!std::ifstream(path, std::ios::binary))
     throw MapError(path + ": cannot be opened for reading");
   if (fs::file_size(path, ec) == 0) throw MapError(path + ": empty file");
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw MapError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
-  const OIIO::ImageSpec spec = in->spec();
+  ImageReader in(path);
+  const ImageInfo& spec = in.info();
   const std::int64_t W = spec.width, H = spec.height;
-  const int nch = spec.nchannels;
+  const int nch = spec.channels;
   if (W <= 0 || H <= 0 || nch <= 0) throw MapError(path + ": zero-size image");
   if (W * H * std::max(nch, 3) * std::int64_t(sizeof(float)) > maxBytes)
     throw MapError(path + ": " + std::to_string(W) + " x " + std::to_string(H) +
@@ -91,27 +84,17 @@ RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t max
                    " MiB");
   const int readCh = std::min(nch, 3);
   std::vector<float> pix(std::size_t(W * H * readCh));
-  if (!in->read_image(0, 0, 0, readCh, OIIO::TypeDesc::FLOAT, pix.data()))
-    throw MapError(path +
-                   ": cannot read pixels (truncated or corrupt file): " + oneLine(in->geterror()));
-  // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
-  if (in->has_error())
-    throw MapError(path + ": truncated or corrupt file: " + oneLine(in->geterror()));
-  in->close();
+  in.read(readCh, pix.data());
 
-  const OIIO::TypeDesc base = OIIO::TypeDesc(OIIO::TypeDesc::BASETYPE(spec.format.basetype));
   RgbImage img;
   img.width = int(W);
   img.height = int(H);
-  img.integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
-                  base == OIIO::TypeDesc::DOUBLE);
-  img.bits = int(base.size()) * 8;
-  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-  const bool linearise =
-      decodeSrgb && img.integer && !(cs == "Linear" || cs == "linear" || cs == "scene_linear");
+  img.integer = spec.integer;
+  img.bits = spec.bits;
+  const bool linearise = decodeSrgb && img.integer && !spec.linear;
   float lut[256];
   for (int k = 0; k < 256; ++k) lut[k] = srgbToLinear(float(k) / 255.0f);
-  const bool eightBit = base == OIIO::TypeDesc::UINT8;
+  const bool eightBit = spec.uint8;
   img.rgb.resize(std::size_t(W * H * 3));
   tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
     for (std::int64_t x = 0; x < W; ++x) {
@@ -129,10 +112,8 @@ RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t max
 }
 
 std::pair<int, int> imageDimensions(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw MapError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
-  const OIIO::ImageSpec& spec = in->spec();
-  return {spec.width, spec.height};
+  const ImageReader in(path);
+  return {in.info().width, in.info().height};
 }
 
 EnvMap cubeFromFaces(const std::array<const RgbImage*, kCubeFaceCount>& faces) {

@@ -88,7 +88,7 @@ struct TourNode {
   ConvertSpec convert;                     // how (defaults inherited key by key)
   std::optional<Autorotate> autorotate;
   double north = 0.0;             // the yaw, in the tour's world frame, of this panorama's forward
-  std::optional<Vec3d> position;  // metres, world frame of occ-geometry.md
+  std::optional<Vec3d> position;  // metres, world frame of docs/geometry.md
   Camera view;                    // the node's own view (defaults inherited), limited by `limits`
   ViewLimits limits;              // intersect()ed with the hard limits
   double exposure = 0.0;          // EV

@@ -34,11 +34,12 @@ MODULES = {
     "geometry": [],
     "io": [],
     "diag": [],
-    "maps": ["geometry", "io"],
+    "maps": ["geometry", "io", "diag"],
     "scene": ["maps", "diag"],
-    "render": ["maps"],
+    "render": ["maps", "diag"],
     "tour": ["render", "diag"],
     "play": ["tour"],
+    "author": ["tour"],
 }
 
 # (library, pattern of its include paths, folders where it may be included)
