@@ -1,7 +1,10 @@
+// The ray caster's hot loop (compiled with the SIMD flags): one code path for flat and streamed
+// maps (detail::MapTexels). RenderMap preparation, level choice and the public entry points
+// are in render_map.cpp; the texel taps in sampling.hpp.
 #include "engine/render/raycaster.hpp"
 
-#include "engine/maps/convert.hpp"
 #include "engine/render/raycaster_detail.hpp"
+#include "engine/render/sampling.hpp"
 #include "engine/render/simd_mapping.hpp"
 
 #include <tbb/blocked_range.h>
@@ -10,134 +13,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <mutex>
-#include <stdexcept>
-#include <thread>
-
 #include <numeric>
-
-// The texel taps use SSE (the x86-64 baseline): an RGBA float texel is one 16-byte load.
-#include <immintrin.h>
+#include <stdexcept>
+#include <vector>
 
 namespace occ {
 
-std::string_view samplingName(Sampling s) {
-  switch (s) {
-    case Sampling::Point: return "point";
-    case Sampling::U: return "u";
-    case Sampling::V: return "v";
-    case Sampling::Bilinear: return "bilinear";
-    case Sampling::Bicubic: return "bicubic";
-  }
-  return "bilinear";
-}
-
-std::optional<Sampling> parseSampling(std::string_view name) {
-  for (Sampling s : {Sampling::Point, Sampling::U, Sampling::V, Sampling::Bilinear,
-                     Sampling::Bicubic})
-    if (samplingName(s) == name) return s;
-  return std::nullopt;
-}
-
-// ---- RenderMap: guard band, RGBA padding, mip levels ------------------------------------------
-
 namespace {
 
-// Mip levels stop once a level's texels are coarser than this (a part about 30 texels wide):
-// no view of a few pixels needs less, and every level keeps its own guard band.
-constexpr double kCoarsestDelta = 0.2;
-
-// Bilinear tap of an RGBA level at continuous pixel coordinates (double; used off the hot path).
-void bilinearRgba(const RenderMap::Level& lv, double px, double py, double rgb[3]) {
-  const int w = lv.layout.width(), h = lv.layout.height();
-  const double x = std::clamp(px - 0.5, 0.0, double(w - 1));
-  const double y = std::clamp(py - 0.5, 0.0, double(h - 1));
-  const int i = std::min(int(x), std::max(w - 2, 0)), j = std::min(int(y), std::max(h - 2, 0));
-  const double fx = x - i, fy = y - j;
-  const int i1 = std::min(i + 1, w - 1), j1 = std::min(j + 1, h - 1);
-  const float* d = lv.rgba.data();
-  auto at = [&](int a, int b, int c) { return double(d[(std::size_t(b) * w + a) * 4 + c]); };
-  for (int c = 0; c < 3; ++c)
-    rgb[c] = (1 - fy) * ((1 - fx) * at(i, j, c) + fx * at(i1, j, c)) +
-             fy * ((1 - fx) * at(i, j1, c) + fx * at(i1, j1, c));
-}
-
-// The next coarser level: the same layout at twice the delta, each texel the mean of four
-// bilinear taps of the finer level at the directions of its four quarter-texel centres (a 2 x 2
-// box filter that works for every layout, guard band included, without knowing its packing).
-RenderMap::Level downsample(const RenderMap::Level& fine) {
-  RenderMap::Level lv;
-  lv.layout = Layout::fromDelta(fine.layout.kind(), fine.layout.delta() * 2.0, kRenderGuard);
-  const int w = lv.layout.width(), h = lv.layout.height();
-  lv.rgba.assign(std::size_t(w) * h * 4, 0.0f);
-  tbb::parallel_for(0, h, [&](int j) {
-    for (int i = 0; i < w; ++i) {
-      double sum[3] = {0, 0, 0};
-      for (int q = 0; q < 4; ++q) {
-        const Vec3d d = lv.layout.direction(i + 0.25 + 0.5 * (q & 1), j + 0.25 + 0.5 * (q >> 1));
-        const Vec2d p = fine.layout.toPixel(d);
-        double c[3];
-        bilinearRgba(fine, p.x, p.y, c);
-        for (int k = 0; k < 3; ++k) sum[k] += c[k];
-      }
-      float* o = lv.rgba.data() + (std::size_t(j) * w + i) * 4;
-      for (int k = 0; k < 3; ++k) o[k] = float(0.25 * sum[k]);
-      o[3] = 0.0f;
-    }
-  });
-  return lv;
-}
-
-}  // namespace
-
-std::shared_ptr<const RenderMap> RenderMap::prepare(EnvMap map) {
-  const std::size_t expect = std::size_t(map.layout.texelCount()) * 3;
-  if (map.layout.texelCount() <= 0 || map.rgb.size() != expect)
-    throw std::invalid_argument(
-        (map.meta.source.empty() ? std::string("map") : map.meta.source) + ": " +
-        std::to_string(map.rgb.size()) + " floats of pixel data for a " +
-        std::to_string(map.layout.width()) + " x " + std::to_string(map.layout.height()) +
-        " layout (expected " + std::to_string(expect) + ")");
-  const Layout target = map.layout.withGuard(kRenderGuard);
-  // Texel indices are 32-bit in the hot loop.
-  if (target.texelCount() >= (std::int64_t(1) << 31))
-    throw std::invalid_argument((map.meta.source.empty() ? std::string("map") : map.meta.source) +
-                                ": too many texels to render (" +
-                                std::to_string(target.texelCount()) + ")");
-  auto rm = std::make_shared<RenderMap>();
-  rm->meta_ = map.meta;
-  Level base;
-  base.layout = target;
-  // Latlong files have guard 0: the maps module's withGuard fills the band (columns wrap, rows
-  // continue over the pole).
-  if (map.layout.guard() != kRenderGuard) map = withGuard(map, kRenderGuard);
-  {
-    base.rgba.resize(std::size_t(target.texelCount()) * 4);
-    const std::size_t n = std::size_t(target.texelCount());
-    for (std::size_t k = 0; k < n; ++k) {
-      base.rgba[4 * k + 0] = map.rgb[3 * k + 0];
-      base.rgba[4 * k + 1] = map.rgb[3 * k + 1];
-      base.rgba[4 * k + 2] = map.rgb[3 * k + 2];
-      base.rgba[4 * k + 3] = 0.0f;
-    }
-  }
-  map.rgb = {};  // release the RGB copy before building the levels
-  rm->levels_.push_back(std::move(base));
-  while (rm->levels_.back().layout.delta() * 2.0 <= kCoarsestDelta)
-    rm->levels_.push_back(downsample(rm->levels_.back()));
-  return rm;
-}
-
-std::int64_t RenderMap::memoryBytes() const {
-  std::int64_t b = sizeof(*this);
-  for (const auto& l : levels_) b += std::int64_t(l.rgba.capacity() * sizeof(float));
-  return b;
-}
+using namespace occ::render;
 
 // ---- The view -----------------------------------------------------------------------------
-
-namespace {
 
 // Everything the hot loop needs about the camera, in float: ray(px, py) =
 // forward + right * (px * sx - ex) + up * (ey - py * sy) (not normalised: every mapping is
@@ -151,8 +38,8 @@ View makeView(const Camera& c, int w, int h) {
   const ViewBasis b = cameraBasis(c);
   const Vec2d e = imagePlaneHalfExtent(c, w, h);
   View v;
-  for (int k = 0; k < 3; ++k) v.f[k] = float(b.forward[k]), v.r[k] = float(b.right[k]),
-                              v.u[k] = float(b.up[k]);
+  for (int k = 0; k < 3; ++k)
+    v.f[k] = float(b.forward[k]), v.r[k] = float(b.right[k]), v.u[k] = float(b.up[k]);
   v.ex = float(e.x), v.ey = float(e.y);
   v.sx = float(2.0 * e.x / w), v.sy = float(2.0 * e.y / h);
   return v;
@@ -185,22 +72,8 @@ int supersampleOffsets(int n, float ox[], float oy[]) {
   return n;
 }
 
-// ---- Sampling ----------------------------------------------------------------------------
+// ---- Output stores -----------------------------------------------------------------------
 
-// Texel fetch: one 16-byte load of an RGBA texel.
-struct Texels {
-  const float* data;
-  int w, h;
-};
-
-using Px = __m128;
-inline Px load(const Texels& t, std::size_t idx) { return _mm_loadu_ps(t.data + idx * 4); }
-inline Px zero() { return _mm_setzero_ps(); }
-inline Px splat(float a) { return _mm_set1_ps(a); }
-inline Px add(Px a, Px b) { return _mm_add_ps(a, b); }
-inline Px mul(Px a, Px b) { return _mm_mul_ps(a, b); }
-inline Px madd(Px a, float w, Px acc) { return _mm_add_ps(acc, _mm_mul_ps(a, _mm_set1_ps(w))); }
-inline Px pmax0(Px a) { return _mm_max_ps(a, _mm_setzero_ps()); }
 inline void store3(float* o, Px a) {
   _mm_storel_pi(reinterpret_cast<__m64*>(o), a);
   _mm_store_ss(o + 2, _mm_movehl_ps(a, a));
@@ -220,132 +93,18 @@ inline void storeDup2x3(float* o, Px a, Px b) {
   _mm_storeu_ps(o + 4, _mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 2, 1)));  // a1 a2 b0 b1
   _mm_storeu_ps(o + 8, _mm_shuffle_ps(b, b, _MM_SHUFFLE(2, 1, 0, 2)));  // b2 b0 b1 b2
 }
-inline void storeAcc(float* o, Px a) { _mm_store_ps(o, a); }
-inline Px loadAcc(const float* o) { return _mm_load_ps(o); }
 
-// Coordinate clamps: NaN-safe (a NaN compares false and lands on the lower bound) and keeping
-// every tap inside the image; the guard band makes them no-ops for valid directions.
-inline float clampf(float x, float lo, float hi) {
-  x = x > lo ? x : lo;
-  return x < hi ? x : hi;
-}
+// ---- Mapping rays ------------------------------------------------------------------------
 
-// Catmull-Rom weights for the fraction t: interpolating, so bicubic keeps the texel values.
-inline void catmullRom(float t, float w[4]) {
-  const float t2 = t * t, t3 = t2 * t;
-  w[0] = 0.5f * (-t3 + 2.0f * t2 - t);
-  w[1] = 0.5f * (3.0f * t3 - 5.0f * t2 + 2.0f);
-  w[2] = 0.5f * (-3.0f * t3 + 4.0f * t2 + t);
-  w[3] = 0.5f * (t3 - t2);
-}
+constexpr int kChunk = 64;    // pixels whose coordinates are computed before sampling (<= 64:
+                              // the slow lanes of a chunk are one 64-bit mask)
+constexpr int kBandRows = 8;  // rows per task (even: pixel duplication blocks never straddle)
 
-// The paper's four modes (Fig. 9) and bicubic, at continuous pixel coordinates (texel centres
-// at +0.5).
-template <Sampling S>
-inline Px sample(const Texels& t, float px, float py) {
-  const std::size_t w = std::size_t(t.w);
-  if constexpr (S == Sampling::Point) {
-    const int i = int(clampf(px, 0.0f, float(t.w - 1)));
-    const int j = int(clampf(py, 0.0f, float(t.h - 1)));
-    return load(t, std::size_t(j) * w + std::size_t(i));
-  } else if constexpr (S == Sampling::U) {  // linear in u, nearest in v
-    const float x = clampf(px - 0.5f, 0.0f, float(t.w - 1));
-    const int i = std::min(int(x), t.w - 2);
-    const float fx = x - float(i);
-    const int j = int(clampf(py, 0.0f, float(t.h - 1)));
-    const std::size_t o = std::size_t(j) * w + std::size_t(i);
-    return madd(load(t, o + 1), fx, mul(load(t, o), splat(1.0f - fx)));
-  } else if constexpr (S == Sampling::V) {  // nearest in u, linear in v
-    const int i = int(clampf(px, 0.0f, float(t.w - 1)));
-    const float y = clampf(py - 0.5f, 0.0f, float(t.h - 1));
-    const int j = std::min(int(y), t.h - 2);
-    const float fy = y - float(j);
-    const std::size_t o = std::size_t(j) * w + std::size_t(i);
-    return madd(load(t, o + w), fy, mul(load(t, o), splat(1.0f - fy)));
-  } else if constexpr (S == Sampling::Bilinear) {  // the paper's UV interpolation
-    const float x = clampf(px - 0.5f, 0.0f, float(t.w - 1));
-    const float y = clampf(py - 0.5f, 0.0f, float(t.h - 1));
-    const int i = std::min(int(x), t.w - 2), j = std::min(int(y), t.h - 2);
-    const float fx = x - float(i), fy = y - float(j);
-    const std::size_t o = std::size_t(j) * w + std::size_t(i);
-    const Px top = madd(load(t, o + 1), fx, mul(load(t, o), splat(1.0f - fx)));
-    const Px bot = madd(load(t, o + w + 1), fx, mul(load(t, o + w), splat(1.0f - fx)));
-    return madd(bot, fy, mul(top, splat(1.0f - fy)));
-  } else {  // Bicubic (Catmull-Rom), 4 x 4 taps; clamped at 0 (its lobes can undershoot)
-    const float x = clampf(px - 0.5f, 1.0f, float(t.w - 2));
-    const float y = clampf(py - 0.5f, 1.0f, float(t.h - 2));
-    const int i = std::min(int(x), t.w - 3), j = std::min(int(y), t.h - 3);
-    float wx[4], wy[4];
-    catmullRom(x - float(i), wx);
-    catmullRom(y - float(j), wy);
-    Px acc = zero();
-    std::size_t o = (std::size_t(j) - 1) * w + std::size_t(i) - 1;
-    for (int b = 0; b < 4; ++b, o += w) {
-      Px row = mul(load(t, o), splat(wx[0]));
-      row = madd(load(t, o + 1), wx[1], row);
-      row = madd(load(t, o + 2), wx[2], row);
-      row = madd(load(t, o + 3), wx[3], row);
-      acc = madd(row, wy[b], acc);
-    }
-    return pmax0(acc);
-  }
-}
-
-// The lane-wise part of point and bilinear sampling: texel index and fractions of a whole
-// chunk of coordinates computed 8 at a time (the clamps and float -> int conversions are most
-// of a scalar tap's cost), leaving only the 1 or 4 texel loads per pixel to the scalar loop.
-// Same clamping rules as sample<S>.
-template <Sampling S>
-inline void prepareTaps(const Texels& t, const float* cx, const float* cy, int n,
-                        std::int32_t* idx, float* fx, float* fy) {
-  using B = simd::Batch;
-  using I = simd::IBatch;
-  const B zero(0.0f);
-  const B wMax(float(t.w - 1)), hMax(float(t.h - 1));
-  const I w(t.w);
-  for (int k = 0; k < n; k += simd::kLanes) {
-    B x = B::load_aligned(cx + k), y = B::load_aligned(cy + k);
-    if constexpr (S == Sampling::Bilinear) {
-      x = x - B(0.5f);
-      y = y - B(0.5f);
-    }
-    // max(x, 0) first: a NaN lane becomes 0 (maxps returns its second operand for NaN).
-    x = xsimd::min(xsimd::max(x, zero), wMax);
-    y = xsimd::min(xsimd::max(y, zero), hMax);
-    I i = xsimd::to_int(x), j = xsimd::to_int(y);  // truncation = floor for x >= 0
-    if constexpr (S == Sampling::Bilinear) {
-      i = xsimd::min(i, I(t.w - 2));
-      j = xsimd::min(j, I(t.h - 2));
-      (x - xsimd::to_float(i)).store_aligned(fx + k);
-      (y - xsimd::to_float(j)).store_aligned(fy + k);
-    }
-    (j * w + i).store_aligned(idx + k);
-  }
-}
-
-template <Sampling S>
-inline Px tapPrepared(const Texels& t, std::int32_t idx, float fx, float fy) {
-  const std::size_t o = std::size_t(std::uint32_t(idx));
-  if constexpr (S == Sampling::Point) {
-    return load(t, o);
-  } else {
-    const std::size_t w = std::size_t(t.w);
-    const Px a = load(t, o), b = load(t, o + 1), c = load(t, o + w), d = load(t, o + w + 1);
-    const Px top = add(a, mul(splat(fx), _mm_sub_ps(b, a)));
-    const Px bot = add(c, mul(splat(fx), _mm_sub_ps(d, c)));
-    return add(top, mul(splat(fy), _mm_sub_ps(bot, top)));
-  }
-}
-
-// ---- The hot loop ------------------------------------------------------------------------
-
-constexpr int kChunk = 64;      // pixels whose coordinates are computed before sampling
-constexpr int kBandRows = 8;    // rows per task (even: pixel duplication blocks never straddle)
-
-// The mapping of a level, with its compile-time variant bits.
+// The mapping of a level, with its compile-time variant bits. Levels of a map share M and the
+// flag; only the parameters in m differ.
 template <class M, bool Flag, bool Fast>
 struct Mapper {
-  const M& m;
+  M m;
   template <class V>
   void operator()(const V& x, const V& y, const V& z, V& px, V& py) const {
     if constexpr (std::is_same_v<M, CrossMapping> || std::is_same_v<M, CloverMapping>)
@@ -362,73 +121,114 @@ template <class F>
 void withMapper(const Layout& layout, bool fastMath, F&& f) {
   auto withFast = [&](const auto& m, auto flag) {
     using M = std::decay_t<decltype(m)>;
-    if (fastMath) f(Mapper<M, decltype(flag)::value, true>{m});
-    else f(Mapper<M, decltype(flag)::value, false>{m});
+    if (fastMath)
+      f(Mapper<M, decltype(flag)::value, true>{m});
+    else
+      f(Mapper<M, decltype(flag)::value, false>{m});
   };
   layout.visit([&](const auto& m) {
     using M = std::decay_t<decltype(m)>;
     if constexpr (std::is_same_v<M, CrossMapping>) {
-      if (m.equalArea) withFast(m, std::true_type{});
-      else withFast(m, std::false_type{});
+      if (m.equalArea)
+        withFast(m, std::true_type{});
+      else
+        withFast(m, std::false_type{});
     } else if constexpr (std::is_same_v<M, CloverMapping>) {
-      if (m.octahedral) withFast(m, std::true_type{});
-      else withFast(m, std::false_type{});
+      if (m.octahedral)
+        withFast(m, std::true_type{});
+      else
+        withFast(m, std::false_type{});
     } else {
       withFast(m, std::false_type{});
     }
   });
 }
 
-// Texel coordinates of `n` rays at pixel coordinates (x0 + k * step + ox, py), k < n, into
-// cx, cy (which have room for n rounded up to whole batches).
+// Texel coordinates of the rays at pixel coordinates (x0 + k * step + ox, py), k in
+// [k0, k0 + n) rounded up to whole batches, into cx[k - k0], cy[k - k0]. Never inlined: a ray
+// that falls back to a coarser level is mapped through that level by this same code, batch for
+// batch, so it lands on the coordinates a frame of that level would compute, to the bit.
 template <bool Simd, class Map>
-inline void coords(const Map& map, const View& v, float x0, float step, float py, int n,
-                   float* cx, float* cy) {
+[[gnu::noinline]] void coords(const Map& map, const View& v, float x0, float step, float py, int k0,
+                              int n, float* cx, float* cy) {
   const float b = v.ey - py * v.sy;
   const float bx = v.f[0] + v.u[0] * b, by = v.f[1] + v.u[1] * b, bz = v.f[2] + v.u[2] * b;
   if constexpr (Simd) {
     using B = simd::Batch;
-    alignas(64) float lane[simd::kLanes];
-    for (int k = 0; k < simd::kLanes; ++k) lane[k] = float(k);
-    const B laneB = B::load_aligned(lane);
-    for (int k = 0; k < n; k += simd::kLanes) {
+    alignas(64) static constexpr float kLane[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                    8, 9, 10, 11, 12, 13, 14, 15};
+    const B laneB = B::load_aligned(kLane);
+    for (int k = k0; k < k0 + n; k += simd::kLanes) {
       const B px = B(x0 + float(k) * step) + laneB * B(step);
       const B a = px * B(v.sx) - B(v.ex);
       const B x = B(bx) + B(v.r[0]) * a, y = B(by) + B(v.r[1]) * a, z = B(bz) + B(v.r[2]) * a;
       B ox, oy;
       map(x, y, z, ox, oy);
-      ox.store_unaligned(cx + k);
-      oy.store_unaligned(cy + k);
+      ox.store_unaligned(cx + (k - k0));
+      oy.store_unaligned(cy + (k - k0));
     }
   } else {
-    for (int k = 0; k < n; ++k) {
+    for (int k = k0; k < k0 + n; ++k) {
       const float a = (x0 + float(k) * step) * v.sx - v.ex;
       const float x = bx + v.r[0] * a, y = by + v.r[1] * a, z = bz + v.r[2] * a;
-      map(x, y, z, cx[k], cy[k]);
+      map(x, y, z, cx[k - k0], cy[k - k0]);
     }
   }
 }
 
+// ---- The hot loop ------------------------------------------------------------------------
+
 struct Job {
   const View* view;
-  Texels tex;
+  const Texels* tex;  // per level
+  int level, levels;  // the level the frame asks for; how many there are
+  TileUse* use;
   Frame* out;
   int nss;
   const float* ox;
   const float* oy;
 };
 
+// The rays of one chunk and one sample: what a slow lane needs to be mapped again.
+struct ChunkRays {
+  float x0, step, py;
+  int fbLevel = -1, fbBatch = -1;  // the batch whose coordinates fbx, fby hold, and its level
+  alignas(64) float fbx[simd::kLanes], fby[simd::kLanes];
+};
+
+// A lane that prepareTaps could not take: its footprint crosses a tile edge, or a tile is not
+// resident. Tap by tap at the frame's level; failing that, the same ray through each coarser
+// level in turn until one has the footprint resident (the map's coarsest levels always have).
+template <bool Simd, Sampling S, class Map>
+[[gnu::noinline]] Px slowSample(const Map* maps, const Job& job, ChunkRays& cr, int k, float px,
+                                float py, BandLog& log) {
+  Px out;
+  if (slowTap<S>(job.tex[job.level], px, py, true, log, out)) return out;
+  const int batch = k - k % simd::kLanes;
+  for (int l = job.level + 1; l < job.levels; ++l) {
+    if (cr.fbLevel != l || cr.fbBatch != batch) {
+      coords<Simd>(maps[l], *job.view, cr.x0, cr.step, cr.py, batch, simd::kLanes, cr.fbx, cr.fby);
+      cr.fbLevel = l, cr.fbBatch = batch;
+    }
+    if (slowTap<S>(job.tex[l], cr.fbx[k - batch], cr.fby[k - batch], false, log, out)) return out;
+  }
+  return zero();  // not reached: the coarsest level is resident
+}
+
 // One band of rows [y0, y1). Dup: one key ray per 2 x 2 block, at the block's centre, copied to
 // the block's (up to) four pixels (Table 2's pixel duplication).
 template <bool Simd, Sampling S, bool Dup, class Map>
-void renderBand(const Map& map, const Job& job, int y0, int y1) {
+void renderBand(const Map* maps, const Job& job, int y0, int y1) {
   Frame& out = *job.out;
   const View& v = *job.view;
+  const Texels& tex = job.tex[job.level];
   const int W = out.width;
   alignas(64) float cx[kChunk + simd::kLanes], cy[kChunk + simd::kLanes];
   alignas(16) float acc[kChunk * 4];
   alignas(64) std::int32_t idx[kChunk + simd::kLanes];
   alignas(64) float fx[kChunk + simd::kLanes], fy[kChunk + simd::kLanes];
+  BandLog log(job.use);
+  ChunkRays cr;
   const float inv = 1.0f / float(job.nss);
   const int ystep = Dup ? 2 : 1;
   for (int y = y0; y < y1; y += ystep) {
@@ -439,25 +239,21 @@ void renderBand(const Map& map, const Job& job, int y0, int y1) {
       for (int s = 0; s < job.nss; ++s) {
         // Dup: the key ray's pixel coordinate is the block's centre (the corner its four pixels
         // share), scaled sub-pixel offsets spread over the block.
-        const float step = Dup ? 2.0f : 1.0f;
-        const float x0 = float(k0) * step + (Dup ? 2.0f * job.ox[s] : job.ox[s]);
-        const float py = float(y) + (Dup ? 2.0f * job.oy[s] : job.oy[s]);
-        coords<Simd>(map, v, x0, step, py, n, cx, cy);
-        if constexpr (Simd && (S == Sampling::Point || S == Sampling::Bilinear)) {
-          prepareTaps<S>(job.tex, cx, cy, n, idx, fx, fy);
-          if (s == 0) {
-            for (int k = 0; k < n; ++k)
-              storeAcc(acc + 4 * k, tapPrepared<S>(job.tex, idx[k], fx[k], fy[k]));
-          } else {
-            for (int k = 0; k < n; ++k)
-              storeAcc(acc + 4 * k, add(loadAcc(acc + 4 * k),
-                                        tapPrepared<S>(job.tex, idx[k], fx[k], fy[k])));
-          }
-        } else if (s == 0) {
-          for (int k = 0; k < n; ++k) storeAcc(acc + 4 * k, sample<S>(job.tex, cx[k], cy[k]));
-        } else {
-          for (int k = 0; k < n; ++k)
-            storeAcc(acc + 4 * k, add(loadAcc(acc + 4 * k), sample<S>(job.tex, cx[k], cy[k])));
+        cr.step = Dup ? 2.0f : 1.0f;
+        cr.x0 = float(k0) * cr.step + (Dup ? 2.0f * job.ox[s] : job.ox[s]);
+        cr.py = float(y) + (Dup ? 2.0f * job.oy[s] : job.oy[s]);
+        cr.fbLevel = -1;
+        coords<Simd>(maps[job.level], v, cr.x0, cr.step, cr.py, 0, n, cx, cy);
+        std::uint64_t slow;
+        if constexpr (Simd)
+          slow = prepareTaps<S>(tex, cx, cy, n, idx, fx, fy, log);
+        else
+          slow = prepareTapsScalar<S>(tex, cx, cy, n, idx, fx, fy, log);
+        for (int k = 0; k < n; ++k) {
+          const Px p = !((slow >> k) & 1u)
+                           ? tapFast<S>(tex, idx[k], fx[k], fy[k])
+                           : slowSample<Simd, S>(maps, job, cr, k, cx[k], cy[k], log);
+          storeAcc(acc + 4 * k, s == 0 ? p : add(loadAcc(acc + 4 * k), p));
         }
       }
       if (job.nss > 1)  // once per chunk: the average of the samples
@@ -506,12 +302,12 @@ tbb::task_arena& arenaFor(int threads) {
 }
 
 template <bool Simd, Sampling S, bool Dup, class Map>
-void runFrame(const Map& map, const Job& job, int threads) {
+void runFrame(const Map* maps, const Job& job, int threads) {
   const int h = job.out->height;
   const int bands = (h + kBandRows - 1) / kBandRows;
   auto body = [&](const tbb::blocked_range<int>& r) {
     for (int b = r.begin(); b < r.end(); ++b)
-      renderBand<Simd, S, Dup>(map, job, b * kBandRows, std::min(h, (b + 1) * kBandRows));
+      renderBand<Simd, S, Dup>(maps, job, b * kBandRows, std::min(h, (b + 1) * kBandRows));
   };
   if (threads == 1) {
     body(tbb::blocked_range<int>(0, bands));
@@ -523,26 +319,43 @@ void runFrame(const Map& map, const Job& job, int threads) {
 
 // The per-frame dispatch: layout x sampling x duplication x math, chosen once.
 template <bool Simd>
-void dispatch(const Layout& layout, const Job& job, const RenderOptions& o, int threads) {
+void dispatch(const detail::MapTexels& mt, const Job& job, const RenderOptions& o, int threads) {
   auto withSampling = [&](auto map) {
+    using Map = decltype(map);
+    // Every level's mapping (the same struct type, other parameters).
+    Map maps[detail::kMaxLevels];
+    for (int l = 0; l < mt.count; ++l)
+      mt.level[std::size_t(l)].layout.visit([&](const auto& m) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(m)>, decltype(map.m)>) maps[l] = {m};
+      });
     auto go = [&](auto s, auto dup) {
-      runFrame<Simd, decltype(s)::value, decltype(dup)::value>(map, job, threads);
+      runFrame<Simd, decltype(s)::value, decltype(dup)::value>(maps, job, threads);
     };
     auto withDup = [&](auto s) {
-      if (o.pixelDuplication) go(s, std::true_type{});
-      else go(s, std::false_type{});
+      if (o.pixelDuplication)
+        go(s, std::true_type{});
+      else
+        go(s, std::false_type{});
     };
     switch (o.sampling) {
-      case Sampling::Point: withDup(std::integral_constant<Sampling, Sampling::Point>{}); break;
-      case Sampling::U: withDup(std::integral_constant<Sampling, Sampling::U>{}); break;
-      case Sampling::V: withDup(std::integral_constant<Sampling, Sampling::V>{}); break;
+      case Sampling::Point:
+        withDup(std::integral_constant<Sampling, Sampling::Point>{});
+        break;
+      case Sampling::U:
+        withDup(std::integral_constant<Sampling, Sampling::U>{});
+        break;
+      case Sampling::V:
+        withDup(std::integral_constant<Sampling, Sampling::V>{});
+        break;
       case Sampling::Bilinear:
         withDup(std::integral_constant<Sampling, Sampling::Bilinear>{});
         break;
-      case Sampling::Bicubic: withDup(std::integral_constant<Sampling, Sampling::Bicubic>{}); break;
+      case Sampling::Bicubic:
+        withDup(std::integral_constant<Sampling, Sampling::Bicubic>{});
+        break;
     }
   };
-  withMapper(layout, o.fastMath, withSampling);
+  withMapper(mt.level[std::size_t(job.level)].layout, o.fastMath, withSampling);
 }
 
 int resolveThreads(int t) {
@@ -552,59 +365,38 @@ int resolveThreads(int t) {
 
 }  // namespace
 
-int mipLevelFor(const RenderMap& map, const Camera& camera, const RenderOptions& o, int width,
-                int height) {
-  if (!o.mipmap || map.levels().size() <= 1 || width <= 0 || height <= 0) return 0;
-  const Camera c = applyLimits(camera, hardLimits());
-  // The angle a sample covers at the view's centre (the largest on a rectilinear image), over
-  // the map's texel size: a level whose texels are no smaller than the samples cannot alias.
-  const Vec2d e = imagePlaneHalfExtent(c, width, height);
-  const double pixelAngle = 2.0 * e.x / width / std::sqrt(double(std::max(o.supersamples, 1)));
-  const double ratio = pixelAngle / map.layout().delta();
-  if (!(ratio >= 2.0)) return 0;
-  const int level = int(std::floor(std::log2(ratio)));
-  return std::clamp(level, 0, int(map.levels().size()) - 1);
-}
-
-namespace {
-void renderImpl(const RenderMap& map, const Camera& camera, const RenderOptions& o, Frame& out,
-                bool simd) {
+void detail::renderTexels(const MapTexels& map, const Camera& camera, const RenderOptions& o,
+                          int level, Frame& out, bool simd) {
   if (out.width <= 0 || out.height <= 0) {
     out.rgb.clear();
     return;
   }
+  if (map.count < 1 || map.count > kMaxLevels || level < 0 || level >= map.count)
+    throw std::invalid_argument("renderFrame: level " + std::to_string(level) + " of a map of " +
+                                std::to_string(map.count) + " levels");
   const std::size_t n = std::size_t(out.width) * out.height * 3;
   if (out.rgb.size() != n) out.rgb.resize(n);
   const Camera c = applyLimits(camera, hardLimits());
   const View v = makeView(c, out.width, out.height);
-  const auto& lv = map.levels()[std::size_t(mipLevelFor(map, c, o, out.width, out.height))];
+  Texels tex[kMaxLevels];
+  for (int l = 0; l < map.count; ++l) {
+    const LevelTexels& lt = map.level[std::size_t(l)];
+    tex[l] = {lt.base,   lt.pages,          lt.shift,           (1 << lt.shift) - 1, lt.tilesX,
+              lt.stride, lt.layout.width(), lt.layout.height(), lt.firstTile};
+  }
   float ox[kMaxSupersamples], oy[kMaxSupersamples];
   const int nss = supersampleOffsets(o.supersamples, ox, oy);
-  const Job job{&v, Texels{lv.rgba.data(), lv.layout.width(), lv.layout.height()}, &out, nss, ox,
-                oy};
+  const Job job{&v, tex, level, map.count, map.use, &out, nss, ox, oy};
   const int threads = resolveThreads(o.threads);
-  if (simd) dispatch<true>(lv.layout, job, o, threads);
-  else dispatch<false>(lv.layout, job, o, threads);
-}
-}  // namespace
-
-void detail::renderFrameScalar(const RenderMap& map, const Camera& camera, const RenderOptions& o,
-                               Frame& out) {
-  renderImpl(map, camera, o, out, false);
+  if (simd)
+    dispatch<true>(map, job, o, threads);
+  else
+    dispatch<false>(map, job, o, threads);
 }
 
-void renderFrame(const RenderMap& map, const Camera& camera, const RenderOptions& o, Frame& out) {
-  renderImpl(map, camera, o, out, true);
+int detail::simdLanes() {
+  return simd::kLanes;
 }
-
-void renderFrame(const RenderMap& map, const Camera& camera, const RenderOptions& o, int width,
-                 int height, Frame& out) {
-  out.width = std::max(width, 0);
-  out.height = std::max(height, 0);
-  renderFrame(map, camera, o, out);
-}
-
-int detail::simdLanes() { return simd::kLanes; }
 
 void detail::mapDirections(const Layout& layout, bool fastMath, bool simdPath, const float* x,
                            const float* y, const float* z, int n, float* px, float* py) {
@@ -630,22 +422,6 @@ void detail::mapDirections(const Layout& layout, bool fastMath, bool simdPath, c
     }
   };
   withMapper(layout, fastMath, run);
-}
-
-RenderOptions qualityPreset(std::string_view name) {
-  RenderOptions o;
-  if (name == "fast") {
-    o.pixelDuplication = true;
-    o.fastMath = true;
-  } else if (name == "balanced") {
-  } else if (name == "accurate") {
-    o.sampling = Sampling::Bicubic;
-    o.supersamples = 4;
-  } else {
-    throw std::invalid_argument("unknown quality preset '" + std::string(name) +
-                                "' (expected fast, balanced or accurate)");
-  }
-  return o;
 }
 
 }  // namespace occ

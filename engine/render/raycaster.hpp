@@ -10,6 +10,7 @@
 #pragma once
 
 #include "engine/maps/env_map.hpp"
+#include "engine/maps/tile_cache.hpp"
 #include "engine/render/camera.hpp"
 
 #include <cstdint>
@@ -46,9 +47,11 @@ struct Frame {
   const float* pixel(int x, int y) const { return rgb.data() + (std::size_t(y) * width + x) * 3; }
 };
 
-// A map prepared for rendering: guard band kRenderGuard, texels padded to RGBA float (one 16-byte
-// load per tap) and mip levels (each the same layout at twice the previous delta, resampled with
-// a 2 x 2 box of the finer level). Immutable once prepared, shared between threads.
+// A map prepared for rendering, whole in memory ("flat"): guard band kRenderGuard, texels padded
+// to RGBA float (one 16-byte load per tap) and the mip levels of engine/maps/levels.hpp (each the
+// same layout at twice the previous delta, a 2 x 2 box of the finer level: the texels a tiled
+// map file of it holds). Immutable once prepared, shared between threads. A map too large to hold
+// whole streams instead: a StreamedMap (engine/maps/tile_cache.hpp), drawn by the same hot loop.
 class RenderMap {
  public:
   struct Level {
@@ -77,8 +80,18 @@ void renderFrame(const RenderMap& map, const Camera& camera, const RenderOptions
 void renderFrame(const RenderMap& map, const Camera& camera, const RenderOptions& options,
                  int width, int height, Frame& out);
 
+// A frame of a streamed map that never waits: where a ray's tiles at the view's level are not
+// resident it samples the finest coarser level that has them (the map's coarsest levels always
+// have), mapping the same ray through that level's layout. `use` receives the tiles the frame
+// touched and missed, for TileCache::touch and request (engine/render/streamed_render.hpp drives
+// both ways of rendering). Holds the cache's frame lock (shared) for the frame's duration.
+void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptions& options,
+                 Frame& out, TileUse& use);
+
 // The mip level renderFrame uses for this view (0 = full resolution).
-int mipLevelFor(const RenderMap& map, const Camera& camera, const RenderOptions& options,
+int mipLevelFor(const RenderMap& map, const Camera& camera, const RenderOptions& options, int width,
+                int height);
+int mipLevelFor(const StreamedMap& map, const Camera& camera, const RenderOptions& options,
                 int width, int height);
 
 // Named quality presets for playback and the viewer, points on the measured speed/accuracy trade

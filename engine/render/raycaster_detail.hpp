@@ -1,7 +1,11 @@
-// Internals of the ray caster exposed for its tests and benchmarks only (not a public API).
+// Internals of the ray caster shared by its source files, its tests and benchmarks (not a public
+// API).
 #pragma once
 
 #include "engine/render/raycaster.hpp"
+
+#include <array>
+#include <cstdint>
 
 namespace occ::detail {
 
@@ -16,5 +20,37 @@ void mapDirections(const Layout& layout, bool fastMath, bool simd, const float* 
 
 // True when this build's hot loop uses SIMD wider than SSE (e.g. AVX2); its lane count.
 int simdLanes();
+
+// ---- What the hot loop reads: one description for flat and streamed maps ------------------
+
+inline constexpr int kMaxLevels = 32;
+
+// A level's texels as the hot loop addresses them: texel (i, j) lies in tile
+// (i >> shift, j >> shift), whose texel offset from `base` is pages[ty * tilesX + tx] (-1: not
+// resident), at (j & mask) * stride + (i & mask) within it (mask = 2^shift - 1). A flat level is
+// one tile of 2^30 texels at offset 0 with stride = its width: it pays the same few operations.
+struct LevelTexels {
+  Layout layout;
+  const float* base = nullptr;  // RGBA float
+  const std::int32_t* pages = nullptr;
+  int shift = 30, tilesX = 1, stride = 0;
+  std::uint32_t firstTile = 0;  // key of the level's tile 0 (TileUse)
+};
+
+struct MapTexels {
+  int count = 0;
+  std::array<LevelTexels, kMaxLevels> level;
+  TileUse* use = nullptr;  // receives the tiles touched and missed (null: not recorded)
+};
+
+// The hot loop (raycaster.cpp): `level` is the level every ray asks for; where its tiles are not
+// resident a ray samples the finest coarser level that is, the same ray mapped through that
+// level's layout (a map's coarsest level must be resident whole).
+void renderTexels(const MapTexels& map, const Camera& camera, const RenderOptions& options,
+                  int level, Frame& out, bool simd);
+
+// mipLevelFor for a map whose finest level has texels of `delta` and which has `levels` levels.
+int mipLevel(double delta, int levels, const Camera& camera, const RenderOptions& options,
+             int width, int height);
 
 }  // namespace occ::detail

@@ -1,0 +1,36 @@
+// The two ways of drawing a streamed map (docs/streaming.md). Deterministic, for the commands
+// (occ render, occ play): a frame waits for every tile it needs, so its pixels depend neither on
+// timing nor on the budget. Streaming, for the window (and occ play --stream): a frame never
+// waits; what is missing is drawn from a coarser level and requested.
+#pragma once
+
+#include "engine/render/raycaster.hpp"
+
+#include <cstdint>
+
+namespace occ {
+
+struct WaitedFrame {
+  int passes = 0;                    // renders it took (1: everything was resident)
+  std::int64_t workingSetTiles = 0;  // the tiles the final pass sampled
+  std::int64_t workingSetBytes = 0;  // their texel memory in the cache
+  std::int64_t tilesRead = 0;        // decoded while it waited
+  double waitSeconds = 0;            // spent loading tiles
+};
+
+// Renders; while the frame missed tiles at its level, loads them (on the cache's decoders and
+// this thread) and renders again. The final pass draws every ray from the view's level, so the
+// frame is byte-identical for every budget that holds its working set (with what the cache's
+// current frame already pins). Throws TileBudgetError, naming the budget needed, when it does not
+// fit; the tile's MapError when a tile it needs cannot be read. Does not end the cache's frame:
+// the caller does (TileCache::endFrame) once per displayed frame.
+WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera,
+                               const RenderOptions& options, Frame& out, TileUse& use);
+
+// Renders once without waiting, then marks what the frame sampled as used (touch) and asks for
+// what it missed (request). Once per displayed frame, after all its maps, the caller publishes
+// what has loaded (TileCache::publish) and ends the frame (TileCache::endFrame).
+void renderFrameStreaming(const StreamedMap& map, const Camera& camera,
+                          const RenderOptions& options, Frame& out, TileUse& use);
+
+}  // namespace occ
