@@ -271,10 +271,6 @@ bool TileCache::runOneJob(std::unique_lock<std::mutex>& lk) {
     return false;
   }
   Slot& sl = slot_[std::size_t(s)];
-  if (sl.orphan) {  // its map closed before the decode began
-    freeSlot(s);
-    return true;
-  }
   const std::shared_ptr<const TileSource> src = sl.map->source_;
   const StreamedMap::Tile t = sl.map->tile(sl.key);
   lk.unlock();
@@ -404,6 +400,13 @@ void TileCache::close(StreamedMap& map) {
     if (map.state_[k] == kPermanent) --permanentSlots_;
     freeSlot(s);
   }
+  // Queued decodes of it are dropped now; one under way frees its slot when it ends.
+  for (std::deque<std::int32_t>* q : {&urgent_, &jobs_})
+    std::erase_if(*q, [&](std::int32_t s) {
+      if (!slot_[std::size_t(s)].orphan) return false;
+      freeSlot(s);
+      return true;
+    });
   maps_[std::size_t(map.id_)] = nullptr;
 }
 
