@@ -15,6 +15,8 @@ namespace {
 
 // A tile's state, in StreamedMap::state_.
 enum State : std::uint8_t { kAbsent, kLoading, kReady, kResident, kPermanent, kFailed };
+// The list a slot is on.
+constexpr std::uint8_t kInLru = 1, kInReady = 2;
 
 std::string mib(std::int64_t bytes) {
   char b[32];
@@ -156,53 +158,67 @@ TileCache::~TileCache() {
   munmap(pool_, poolBytes_);
 }
 
-void TileCache::lruRemove(std::int32_t s) {
+void TileCache::unlink(std::int32_t s) {
   Slot& sl = slot_[std::size_t(s)];
-  if (!sl.inLru) return;
-  (sl.prev >= 0 ? slot_[std::size_t(sl.prev)].next : lruHead_) = sl.next;
-  (sl.next >= 0 ? slot_[std::size_t(sl.next)].prev : lruTail_) = sl.prev;
+  if (sl.list == 0) return;
+  SlotList& l = sl.list == kInLru ? lru_ : ready_;
+  (sl.prev >= 0 ? slot_[std::size_t(sl.prev)].next : l.head) = sl.next;
+  (sl.next >= 0 ? slot_[std::size_t(sl.next)].prev : l.tail) = sl.prev;
   sl.prev = sl.next = -1;
-  sl.inLru = false;
+  sl.list = 0;
+  --l.size;
 }
 
-void TileCache::lruAppend(std::int32_t s) {
+void TileCache::link(std::uint8_t list, std::int32_t s) {
+  unlink(s);
   Slot& sl = slot_[std::size_t(s)];
-  sl.prev = lruTail_;
+  SlotList& l = list == kInLru ? lru_ : ready_;
+  sl.prev = l.tail;
   sl.next = -1;
-  (lruTail_ >= 0 ? slot_[std::size_t(lruTail_)].next : lruHead_) = s;
-  lruTail_ = s;
-  sl.inLru = true;
+  (l.tail >= 0 ? slot_[std::size_t(l.tail)].next : l.head) = s;
+  l.tail = s;
+  sl.list = list;
+  ++l.size;
 }
 
 void TileCache::freeSlot(std::int32_t s) {
-  lruRemove(s);
+  unlink(s);
   slot_[std::size_t(s)] = Slot{};
   free_.push_back(s);
 }
 
-std::int64_t TileCache::available(std::uint32_t pinFrom) const {
+std::int64_t TileCache::available(std::uint32_t pinFrom, bool reclaim) const {
   std::int64_t n = std::int64_t(free_.size()) + (slots_ - highWater_);
-  // The list is ordered by lastUse: the evictable tiles are its head.
-  for (std::int32_t s = lruHead_; s >= 0 && slot_[std::size_t(s)].lastUse < pinFrom;
+  if (reclaim) n += ready_.size;
+  // The LRU list is ordered by lastUse: the evictable tiles are its head.
+  for (std::int32_t s = lru_.head; s >= 0 && slot_[std::size_t(s)].lastUse < pinFrom;
        s = slot_[std::size_t(s)].next)
     ++n;
   return n;
 }
 
-std::int32_t TileCache::acquire(std::uint32_t pinFrom, std::vector<Eviction>& evicted) {
+std::int32_t TileCache::acquire(std::uint32_t pinFrom, bool reclaim,
+                                std::vector<Eviction>& evicted) {
   std::int32_t s = -1;
   if (!free_.empty()) {
     s = free_.back();
     free_.pop_back();
   } else if (highWater_ < slots_) {
     s = highWater_++;
-  } else if (lruHead_ >= 0 && slot_[std::size_t(lruHead_)].lastUse < pinFrom) {
-    s = lruHead_;
+  } else if (lru_.head >= 0 && slot_[std::size_t(lru_.head)].lastUse < pinFrom) {
+    s = lru_.head;
     Slot& sl = slot_[std::size_t(s)];
-    lruRemove(s);
+    unlink(s);
     sl.map->state_[sl.key] = kAbsent;
     sl.map->slotOf_[sl.key] = -1;
-    evicted.push_back({sl.map, sl.key});
+    evicted.push_back({sl.map, sl.key});  // its page table entry, cleared before the decode
+    ++stats_.evictions;
+  } else if (reclaim && ready_.head >= 0) {  // decoded, never published: no frame sees it
+    s = ready_.head;
+    Slot& sl = slot_[std::size_t(s)];
+    unlink(s);
+    sl.map->state_[sl.key] = kAbsent;
+    sl.map->slotOf_[sl.key] = -1;
     ++stats_.evictions;
   } else {
     return -1;
@@ -218,7 +234,7 @@ std::size_t TileCache::schedule(StreamedMap& map, std::span<const std::uint32_t>
   std::vector<std::int32_t> jobs;
   for (std::uint32_t key : keys) {
     if (map.state_[key] != kAbsent) continue;
-    const std::int32_t s = acquire(pinFrom, evicted);
+    const std::int32_t s = acquire(pinFrom, urgent, evicted);
     if (s < 0) break;
     Slot& sl = slot_[std::size_t(s)];
     sl = Slot{};
@@ -250,10 +266,12 @@ void TileCache::publishSlots(const std::vector<std::int32_t>& slots, bool perman
     Slot& sl = slot_[std::size_t(s)];
     sl.map->state_[sl.key] = permanent ? kPermanent : kResident;
     sl.lastUse = frame_;
-    if (permanent)
+    if (permanent) {
+      unlink(s);
       ++permanentSlots_;
-    else
-      lruAppend(s);
+    } else {
+      link(kInLru, s);
+    }
   }
 }
 
@@ -292,6 +310,7 @@ bool TileCache::runOneJob(std::unique_lock<std::mutex>& lk) {
     freeSlot(s);
   } else if (ok) {
     sl.map->state_[sl.key] = kReady;
+    link(kInReady, s);
     ++stats_.tilesRead;
     stats_.bytesRead += tileBytes();
   } else {
@@ -345,7 +364,7 @@ TileBudgetError TileCache::budgetError(const StreamedMap& map, std::size_t more,
                                        const char* what) const {
   const std::int64_t inUse = highWater_ - std::int64_t(free_.size());
   const std::int64_t kept =
-      inUse - (available(frame_) - std::int64_t(free_.size()) - (slots_ - highWater_));
+      inUse - (available(frame_, true) - std::int64_t(free_.size()) - (slots_ - highWater_));
   const std::int64_t needed = (kept + std::int64_t(more)) * tileBytes();
   return TileBudgetError(map.source().name() + ": " + what + " needs " + mib(needed) +
                              " of tiles resident at once (" + std::to_string(kept + more) +
@@ -373,7 +392,7 @@ std::shared_ptr<const StreamedMap> TileCache::open(std::shared_ptr<const TileSou
   std::string failure;
   {
     std::unique_lock<std::mutex> lk(mu_);
-    if (std::int64_t(keys.size()) > available(frame_))
+    if (std::int64_t(keys.size()) > available(frame_, true))
       throw budgetError(*map, keys.size(), "its always-resident coarse levels");
     schedule(*map, keys, frame_, true);
     waitUntil(lk, [&] {
@@ -416,8 +435,7 @@ void TileCache::touch(const StreamedMap& map, std::span<const std::uint32_t> key
     if (map.state_[k] != kResident) continue;
     const std::int32_t s = map.slotOf_[k];
     slot_[std::size_t(s)].lastUse = frame_;
-    lruRemove(s);
-    lruAppend(s);
+    link(kInLru, s);
   }
 }
 
@@ -470,7 +488,7 @@ void TileCache::load(const StreamedMap& cmap, std::span<const std::uint32_t> key
       if (map.state_[k] == kFailed) throw MapError(map.errors_.at(k));
     std::size_t absent = 0;
     for (std::uint32_t k : keys) absent += map.state_[k] == kAbsent;
-    if (std::int64_t(absent) > available(frame_)) throw budgetError(map, absent, "the view");
+    if (std::int64_t(absent) > available(frame_, true)) throw budgetError(map, absent, "the view");
     schedule(map, keys, frame_, true);
     waitUntil(lk, [&] {
       return std::none_of(keys.begin(), keys.end(),
@@ -482,8 +500,7 @@ void TileCache::load(const StreamedMap& cmap, std::span<const std::uint32_t> key
       if (map.state_[k] == kResident) {
         const std::int32_t s = map.slotOf_[k];
         slot_[std::size_t(s)].lastUse = frame_;
-        lruRemove(s);
-        lruAppend(s);
+        link(kInLru, s);
       }
     stats_.waitSeconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

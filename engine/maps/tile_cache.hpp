@@ -217,8 +217,12 @@ class TileCache {
   struct Slot {
     StreamedMap* map = nullptr;  // null: free, or its map was closed while it loaded
     std::uint32_t key = 0, lastUse = 0;
-    std::int32_t prev = -1, next = -1;  // LRU list of resident tiles, oldest first
-    bool inLru = false, orphan = false;
+    std::int32_t prev = -1, next = -1;  // its list (LRU or ready), oldest first
+    std::uint8_t list = 0;              // 0: none, 1: LRU (resident), 2: ready (unpublished)
+    bool orphan = false;
+  };
+  struct SlotList {
+    std::int32_t head = -1, tail = -1, size = 0;
   };
   struct Eviction {
     StreamedMap* map;
@@ -226,12 +230,15 @@ class TileCache {
   };
 
   void close(StreamedMap& map);
-  std::int64_t available(std::uint32_t pinFrom) const;
-  std::int32_t acquire(std::uint32_t pinFrom, std::vector<Eviction>& evicted);
+  // Slots a load can have: free ones, resident tiles last used before pinFrom and, when
+  // `reclaim`, decoded tiles not yet published (no frame sees them).
+  std::int64_t available(std::uint32_t pinFrom, bool reclaim) const;
+  std::int32_t acquire(std::uint32_t pinFrom, bool reclaim, std::vector<Eviction>& evicted);
   void freeSlot(std::int32_t s);
-  void lruRemove(std::int32_t s);
-  void lruAppend(std::int32_t s);
-  // Assigns slots to the absent tiles of keys (as many as can be had) and queues their decodes.
+  void unlink(std::int32_t s);
+  void link(std::uint8_t list, std::int32_t s);  // at the tail (the newest) of list 1 or 2
+  // Assigns slots to the absent tiles of keys (as many as can be had) and queues their decodes;
+  // urgent: a load someone waits for (which may reclaim unpublished tiles).
   std::size_t schedule(StreamedMap& map, std::span<const std::uint32_t> keys, std::uint32_t pinFrom,
                        bool urgent);
   void publishSlots(const std::vector<std::int32_t>& slots, bool permanent);
@@ -256,7 +263,7 @@ class TileCache {
   std::vector<Slot> slot_;
   std::vector<std::int32_t> free_;
   std::int32_t highWater_ = 0;  // slots never used lie above
-  std::int32_t lruHead_ = -1, lruTail_ = -1;
+  SlotList lru_, ready_;
   std::deque<std::int32_t> urgent_, jobs_;
   std::vector<StreamedMap*> maps_;  // by id; null once closed
   std::uint32_t frame_ = 2;         // a slot's lastUse starts at 0: never touched

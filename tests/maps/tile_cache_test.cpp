@@ -206,6 +206,24 @@ TEST(TileCache, ALoadThatDoesNotFitNamesTheBudgetNeeded) {
   EXPECT_NO_THROW(cache.load(*map, levelKeys(*map, 0, 4, 4)));
 }
 
+TEST(TileCache, AWaitedLoadTakesTheSlotsOfTilesDecodedButNeverPublished) {
+  auto src = source();
+  const std::int64_t base = residentTiles(*src);
+  TileCache cache((base + 4) * 4096, 16, 2);
+  auto map = cache.open(src);
+  const auto early = levelKeys(*map, 0, 0, 4), later = levelKeys(*map, 0, 300, 4);
+  cache.request(*map, early);  // decoded in the background, never published
+  for (int i = 0; i < 500 && cache.stats().tilesRead < base + 4; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(cache.stats().tilesRead, base + 4);
+  cache.load(*map, later);
+  for (std::uint32_t k : later) EXPECT_TRUE(cache.resident(*map, k));
+  EXPECT_EQ(cache.publish(INT_MAX, true), 0);  // nothing left of the early tiles
+  for (std::uint32_t k : early) EXPECT_FALSE(cache.resident(*map, k));
+  EXPECT_EQ(cache.stats().evictions, 4);
+  EXPECT_EQ(cache.stats().residentBytes, cache.budgetBytes());
+}
+
 TEST(TileCache, AFailedTileIsReportedOnceAndNeverReadAgain) {
   auto src = source(LayoutKind::Cross, 16, 1.0f, "corrupt.exr");
   src->fail(0, 3, 2);
