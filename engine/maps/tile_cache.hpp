@@ -1,4 +1,4 @@
-// The process's one tile cache (docs/streaming.md): every streamed map's tiles live in one pool of
+// The process's one tile cache: every streamed map's tiles live in one pool of
 // equal slots of T x T RGBA float texels, reserved with mmap up to the budget and touched only as
 // slots are first used, so the texel memory of all tiles never exceeds the budget and the
 // process's resident memory grows only with use. A slot is addressed by a 32-bit texel offset

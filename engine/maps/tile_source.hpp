@@ -1,7 +1,7 @@
 // Where a streamed map's texels come from. A source describes a map's mip levels
 // (engine/maps/levels.hpp: finest first, every level with guard kRenderGuard) cut into square
 // tiles of tileSize() texels, and decodes one tile on request. Two kinds: a tiled OCC map file
-// (openTileSource, engine/maps/tiled_map.hpp), which reads each tile from disk when asked, and a
+// (not written yet: maps on disk are read whole), which reads each tile from disk when asked, and a
 // map in memory (memoryTileSource: synthetic maps, tests, maps written before tiles existed).
 #pragma once
 
@@ -17,7 +17,7 @@ namespace occ {
 inline constexpr int kDefaultTileSize = 64;
 
 struct TileLevel {
-  Layout layout;          // guard kRenderGuard
+  Layout layout;               // guard kRenderGuard
   int tilesX = 0, tilesY = 0;  // ceil(width / tileSize), ceil(height / tileSize)
 };
 

@@ -2,7 +2,7 @@
 // caster's hot loop. Each function is the batch transcription, branch for branch, of the mapping
 // struct's inline template toPixel<T> (a branch becomes a select), so that 8 rays are mapped at
 // once. They are written over a value type V that is either float (the scalar path) or an xsimd
-// batch of floats; tests/render/simd_mapping_test.cpp checks them against Layout::toPixel
+// batch of floats; tests/render/raycaster_test.cpp checks them against Layout::toPixel
 // (double) on random directions and at the seam, the leaf tips, the poles and the branch cut.
 //
 // Internal to engine/render: included only by raycaster.cpp (compiled with the SIMD flags).

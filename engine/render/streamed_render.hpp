@@ -1,7 +1,7 @@
-// The two ways of drawing a streamed map (docs/streaming.md). Deterministic, for the commands
-// (occ render, occ play): a frame waits for every tile it needs, so its pixels depend neither on
-// timing nor on the budget. Streaming, for the window (and occ play --stream): a frame never
-// waits; what is missing is drawn from a coarser level and requested.
+// The two ways of drawing a streamed map (engine/maps/tile_cache.hpp). Deterministic, for the
+// commands (occ render, occ play): a frame waits for every tile it needs, so its pixels depend
+// neither on timing nor on the budget. Streaming, for the window (and occ play --stream): a frame
+// never waits; what is missing is drawn from a coarser level and requested.
 #pragma once
 
 #include "engine/render/raycaster.hpp"
