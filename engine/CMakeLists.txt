@@ -1,27 +1,27 @@
-# One static library per module; dependencies run one way (docs/style):
-# geometry <- maps <- scene, render <- tour <- play.
+# One static library per module; dependencies run one way (docs/architecture.md):
+#   io, diag                      the base: files and images; diagnostics, YAML checks, names,
+#                                 numbers
+#   geometry <- maps <- scene, render <- tour <- play
+# A module links PUBLIC the modules and libraries its headers expose and PRIVATE what only its
+# .cpp files use, and declares every third-party library it includes: only io includes
+# OpenImageIO, only maps OpenEXR and Imath.
 function(occ_module name)
-  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(M "" "" "PUBLIC;PRIVATE" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
-  if(srcs)
-    add_library(occ_${name} STATIC ${srcs})
-    target_include_directories(occ_${name} PUBLIC ${PROJECT_SOURCE_DIR})
-    target_link_libraries(occ_${name} PUBLIC ${M_DEPS})
-  else()  # a module without sources yet
-    add_library(occ_${name} INTERFACE)
-    target_include_directories(occ_${name} INTERFACE ${PROJECT_SOURCE_DIR})
-    target_link_libraries(occ_${name} INTERFACE ${M_DEPS})
-  endif()
+  add_library(occ_${name} STATIC ${srcs})
+  target_include_directories(occ_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(occ_${name} PUBLIC ${M_PUBLIC} PRIVATE ${M_PRIVATE})
 endfunction()
 
-occ_module(io DEPS OpenImageIO::OpenImageIO)
-occ_module(diag DEPS yaml-cpp)
-occ_module(geometry DEPS glm::glm)
-occ_module(maps DEPS occ_geometry occ_io occ_diag OpenEXR::OpenEXR Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)
-occ_module(scene DEPS occ_maps yaml-cpp TBB::tbb)
-occ_module(render DEPS occ_maps TBB::tbb Threads::Threads)
-occ_module(tour DEPS occ_render yaml-cpp)
-occ_module(play DEPS occ_tour yaml-cpp)
+occ_module(io PRIVATE OpenImageIO::OpenImageIO)
+occ_module(diag PUBLIC yaml-cpp)
+occ_module(geometry PUBLIC glm::glm)
+occ_module(maps PUBLIC occ_geometry occ_io
+                PRIVATE occ_diag OpenEXR::OpenEXR Imath::Imath TBB::tbb)
+occ_module(scene PUBLIC occ_maps occ_diag PRIVATE yaml-cpp TBB::tbb)
+occ_module(render PUBLIC occ_maps PRIVATE occ_io occ_diag TBB::tbb Threads::Threads)
+occ_module(tour PUBLIC occ_render occ_diag PRIVATE yaml-cpp Threads::Threads)
+occ_module(play PUBLIC occ_tour PRIVATE occ_io occ_diag yaml-cpp)
 
 # The ray caster's hot loop is vectorised with xsimd; AVX2 + FMA when this machine runs them
 # (the target CPU is the one CI runs on), otherwise xsimd's SSE baseline.

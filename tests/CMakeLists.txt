@@ -42,6 +42,13 @@ endforeach()
 if(TARGET occ_test_render)
   target_link_libraries(occ_test_render PRIVATE occ_scene)
 endif()
+# The tests that read or write images with OpenImageIO themselves (the engine's own code reaches
+# it only through engine/io).
+foreach(t occ_test_maps occ_test_render occ_test_play)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE OpenImageIO::OpenImageIO)
+  endif()
+endforeach()
 
 # End-to-end: command-line behaviour and playback scripts (tests/cli, tests/tours).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)

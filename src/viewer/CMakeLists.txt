@@ -13,12 +13,12 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
 add_library(occ_viewer_input STATIC input.cpp minimap.cpp tour_source.cpp)
 target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(occ_viewer_input PUBLIC occ_tour)
+target_link_libraries(occ_viewer_input PUBLIC occ_tour PRIVATE occ_io)
 
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
 add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp)
-target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play PRIVATE glfw OpenGL::GL PkgConfig::IMGUI
-                      OpenImageIO::OpenImageIO ${CMAKE_DL_LIBS})
+target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play
+                      PRIVATE occ_io glfw OpenGL::GL PkgConfig::IMGUI TBB::tbb ${CMAKE_DL_LIBS})
 
 target_sources(occ PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cmd_view.cpp)
 target_link_libraries(occ PRIVATE occ_viewer)

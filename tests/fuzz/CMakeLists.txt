@@ -8,7 +8,7 @@ endif()
 
 # Coverage instrumentation for the engine code the fuzzers reach (the engine libraries link into
 # the fuzz targets, so their edges must be visible to libFuzzer too).
-foreach(lib occ_geometry occ_maps occ_scene occ_render occ_tour occ_play)
+foreach(lib occ_io occ_diag occ_geometry occ_maps occ_scene occ_render occ_tour occ_play)
   get_target_property(_type ${lib} TYPE)
   if(_type STREQUAL "STATIC_LIBRARY")
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
