@@ -1,6 +1,6 @@
 // A progress bar on stderr for every occ subcommand. Drawn only when stderr is a terminal and the
 // work has lasted more than a second (short jobs and pipes/logs stay quiet); the engine reports
-// progress through occ::ProgressFn and never prints (docs/TEAM.md).
+// progress through occ::ProgressFn and never prints (docs/architecture.md).
 //
 //   occ::cli::ProgressBar bar("converting");
 //   occ::convert(src, layout, bar.fn());

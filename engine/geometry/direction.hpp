@@ -1,4 +1,4 @@
-// The one home of the math of directions and angles (occ-geometry.md): world frame, view angles,
+// The one home of the math of directions and angles (docs/geometry.md): world frame, view angles,
 // the two cylinders of the OCC (Eq. 3-7), latlong angles, and the numerically careful helpers
 // used at every branch cut, pole and seam. Converter, ray caster, statistics and tests all call
 // these functions; nothing else in the project re-derives them.
@@ -34,7 +34,7 @@ inline constexpr double degToRad(double deg) { return deg * (kPi / 180.0); }
 inline constexpr double radToDeg(double rad) { return rad * (180.0 / kPi); }
 
 // sin(x)/x, with its Taylor series near 0 where the quotient loses precision (pbrt's SinXOverX).
-// The octahedral warp's Jacobian (occ-geometry.md, layout 3).
+// The octahedral warp's Jacobian (docs/geometry.md, the octahedral layout).
 template <class T>
 inline T sinXOverX(T x) {
   // 1 - x^2/6 is exact to rounding while x^4/120 is below the unit roundoff.
@@ -48,7 +48,7 @@ inline T safeSqrt(T x) {
 }
 
 // An angle wrapped to [0, 2 pi). Wraps, never clamps: the theta branch cut at the cylinder's
-// x axis (occ-geometry.md, "places where the numbers are hard"). Result is < 2 pi also in float.
+// x axis (docs/geometry.md, where the numbers are hard). Result is < 2 pi also in float.
 template <class T>
 inline T wrapTwoPi(T a) {
   constexpr T twoPi = T(kTwoPi);

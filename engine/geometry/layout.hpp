@@ -1,4 +1,4 @@
-// Storage layouts of an environment map (Section 3.2.2 and occ-geometry.md), behind one
+// Storage layouts of an environment map (Section 3.2.2 and docs/geometry.md), behind one
 // interface: `Layout`. Each layout packs its parts into one 2D image of width() x height() texels;
 // pixel coordinates are continuous, texel (i, j) spans [i, i+1) x [j, j+1), its centre at
 // (i + 0.5, j + 0.5), x to the right, y down. Every layout except the file form of `latlong` keeps

@@ -1,4 +1,4 @@
-// The camera of a view and the limits every camera obeys (issue 4, "Camera and navigation").
+// The camera of a view and the limits every camera obeys (docs/geometry.md for the angles).
 // Degrees at this interface (yaw right of forward, pitch up, horizontal field of view); the
 // basis comes from occ::viewBasis (yaw, then pitch, no look-at up vector), so the view stays
 // defined at pitch +-90 where the paper's look-at camera (Section 3.3.2) is not.

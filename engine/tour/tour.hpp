@@ -2,7 +2,7 @@
 // format and its validation; the walkthrough itself is engine/tour/session.hpp. Like Pannellum's
 // tour layer, it drives the ray caster and the ray caster knows nothing of it.
 //
-// Loading validates everything and reports every problem at once (engine/tour/diagnostic.hpp):
+// Loading validates everything and reports every problem at once (engine/diag/diagnostic.hpp):
 // unknown keys (with the nearest known key), wrong types, out-of-range values, negative
 // durations, duplicate ids, unknown targets, missing map files. Malformed YAML, an empty file or
 // a non-YAML file is a diagnostic like any other, never a crash.
