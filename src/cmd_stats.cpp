@@ -1,4 +1,5 @@
 // occ stats: the paper's Table 1 (solid angle per texel) for every layout, and Fig. 11 heatmaps.
+#include "engine/diag/format.hpp"
 #include "engine/geometry/stats.hpp"
 #include "src/cli.hpp"
 #include "src/cli_picture.hpp"
@@ -56,10 +57,10 @@ void writeHeatmaps(double delta, const std::string& dir) {
     const int w = layout.width() * scale, h = layout.height() * scale;
     const int legendH = 70, W = std::max(w, 420) + 20;
     occ::cli::Canvas c(W, h + legendH + 30);
-    char title[128];
-    std::snprintf(title, sizeof title, "%s: solid angle per texel (sr), delta %g",
-                  std::string(layout.name()).c_str(), delta);
-    c.text(10, 8, title, {0, 0, 0}, 2);
+    c.text(10, 8,
+           std::string(layout.name()) + ": solid angle per texel (sr), delta " +
+               occ::formatNumber(delta),
+           {0, 0, 0}, 2);
     for (int j = 0; j < h; ++j)
       for (int i = 0; i < w; ++i) {
         const int ti = i / scale, tj = j / scale;
@@ -73,13 +74,11 @@ void writeHeatmaps(double delta, const std::string& dir) {
     const int by = 30 + h + 12, bw = 400;
     for (int i = 0; i < bw; ++i) c.fillRect(10 + i, by, 1, 16, occ::cli::spectrum(double(i) / (bw - 1)));
     c.frame(10, by, bw, 16, {0, 0, 0});
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6f", lo);
-    c.text(10, by + 22, buf, {0, 0, 0});
-    std::snprintf(buf, sizeof buf, "%.6f", 0.5 * (lo + hi));
-    c.text(10 + bw / 2 - occ::cli::Canvas::textWidth(buf) / 2, by + 22, buf, {0, 0, 0});
-    std::snprintf(buf, sizeof buf, "%.6f", hi);
-    c.text(10 + bw - occ::cli::Canvas::textWidth(buf), by + 22, buf, {0, 0, 0});
+    const std::string low = occ::formatFixed(lo, 6), mid = occ::formatFixed(0.5 * (lo + hi), 6),
+                      high = occ::formatFixed(hi, 6);
+    c.text(10, by + 22, low, {0, 0, 0});
+    c.text(10 + bw / 2 - occ::cli::Canvas::textWidth(mid) / 2, by + 22, mid, {0, 0, 0});
+    c.text(10 + bw - occ::cli::Canvas::textWidth(high), by + 22, high, {0, 0, 0});
     c.text(10, by + 36, "grey: outside the used region; dark: guard band", {60, 60, 60});
     const std::string path = (fs::path(dir) / (std::string(layout.name()) + ".png")).string();
     c.writePng(path);

@@ -40,20 +40,8 @@ std::optional<LookStep> parseLook(ScriptParser& p, const StepInput& in) {
   for (const auto& e : in.entries) {
     if (e.key == "yaw") (l.yaw = p.number(e.value, w + ".yaw")) || (ok = false);
     if (e.key == "pitch") (l.pitch = p.numberIn(e.value, w + ".pitch", -90, 90)) || (ok = false);
-    if (e.key == "duration") {
-      auto d = p.duration(e.value, w + ".duration");
-      if (d)
-        l.duration = *d;
-      else
-        ok = false;
-    }
-    if (e.key == "async") {
-      auto b = p.boolean(e.value, w + ".async");
-      if (b)
-        l.async = *b;
-      else
-        ok = false;
-    }
+    if (e.key == "duration") take(p.duration(e.value, w + ".duration"), l.duration, ok);
+    if (e.key == "async") take(p.boolean(e.value, w + ".async"), l.async, ok);
   }
   if (ok && !l.yaw && !l.pitch) ok = need(p, in, false, "yaw' or 'pitch");
   return ok ? std::optional(l) : std::nullopt;
@@ -80,26 +68,10 @@ std::optional<ZoomStep> parseZoom(ScriptParser& p, const StepInput& in) {
   for (const auto& e : in.entries) {
     if (e.key == "fov") {
       hasFov = true;
-      auto f = p.numberIn(e.value, w + ".fov", 0.0, 179.9, true);
-      if (f)
-        z.fov = *f;
-      else
-        ok = false;
+      take(p.numberIn(e.value, w + ".fov", 0.0, 179.9, true), z.fov, ok);
     }
-    if (e.key == "duration") {
-      auto d = p.duration(e.value, w + ".duration");
-      if (d)
-        z.duration = *d;
-      else
-        ok = false;
-    }
-    if (e.key == "async") {
-      auto b = p.boolean(e.value, w + ".async");
-      if (b)
-        z.async = *b;
-      else
-        ok = false;
-    }
+    if (e.key == "duration") take(p.duration(e.value, w + ".duration"), z.duration, ok);
+    if (e.key == "async") take(p.boolean(e.value, w + ".async"), z.async, ok);
   }
   ok = need(p, in, hasFov, "fov") && ok;
   return ok ? std::optional(z) : std::nullopt;

@@ -95,6 +95,15 @@ StepKind kind(std::string_view name, std::vector<std::string> keys,
   return k;
 }
 
+// Stores a value read into `field`, or (nothing read: its problem is reported) marks the step bad.
+template <class T, class U>
+void take(const std::optional<T>& value, U& field, bool& ok) {
+  if (value)
+    field = *value;
+  else
+    ok = false;
+}
+
 // Reports "WHERE: missing required key 'KEY'" at the step's value unless `has`; returns has.
 bool need(ScriptParser& p, const StepInput& in, bool has, const std::string& key);
 // A frame to path, creating its folder: .exr linear HDR, else a PNG with the default tone map.

@@ -160,11 +160,7 @@ std::optional<ExpectPixelStep> parseExpectPixel(ScriptParser& p, const StepInput
         ok = false;
     } else {
       hasTol = true;
-      auto t = p.numberIn(e.value, w + ".tolerance", 0.0, 1e30);
-      if (t)
-        x.tolerance = *t;
-      else
-        ok = false;
+      take(p.numberIn(e.value, w + ".tolerance", 0.0, 1e30), x.tolerance, ok);
     }
   }
   ok = need(p, in, hasAt, "at") && ok;
@@ -216,11 +212,7 @@ std::optional<ExpectImageStep> parseExpectImage(ScriptParser& p, const StepInput
       x.golden = p.resolve(*path);
     } else {
       hasRmse = true;
-      auto r = p.numberIn(e.value, w + ".max_rmse", 0.0, 1.0);
-      if (r)
-        x.maxRmse = *r;
-      else
-        ok = false;
+      take(p.numberIn(e.value, w + ".max_rmse", 0.0, 1.0), x.maxRmse, ok);
     }
   }
   ok = need(p, in, hasGolden, "golden") && ok;

@@ -67,11 +67,7 @@ std::optional<RecordStep> parseRecord(ScriptParser& p, const StepInput& in) {
   for (const auto& e : in.entries) {
     if (e.key == "duration") {
       hasDuration = true;
-      auto d = p.duration(e.value, w + ".duration");
-      if (d)
-        r.duration = *d;
-      else
-        ok = false;
+      take(p.duration(e.value, w + ".duration"), r.duration, ok);
     }
     if (e.key == "to") {
       hasTo = true;
