@@ -8,6 +8,7 @@
 #pragma once
 
 #include "engine/diag/diagnostic.hpp"
+#include "engine/diag/suggest.hpp"
 
 #include <yaml-cpp/yaml.h>
 

@@ -1,5 +1,6 @@
 #include "engine/tour/tour.hpp"
 
+#include "engine/diag/suggest.hpp"
 #include "engine/tour/build.hpp"
 
 #include <cmath>

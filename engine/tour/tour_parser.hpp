@@ -6,6 +6,7 @@
 #pragma once
 
 #include "engine/tour/tour.hpp"
+#include "engine/diag/suggest.hpp"
 #include "engine/diag/yaml_checker.hpp"
 
 #include <filesystem>
