@@ -54,6 +54,16 @@ View initialView(const Json& scene, double aspect, double maxFov) {
   return v;
 }
 
+// A hotspot's place: radians, pitch positive down.
+ImportedHotspot placedHotspot(const Json& h) {
+  h.expectObject();
+  ImportedHotspot hs;
+  hs.yaw = radToDeg(h["yaw"].number());
+  hs.pitch = -radToDeg(h["pitch"].number());
+  if (std::abs(hs.pitch) > 90) h["pitch"].fail("a pitch beyond +-pi/2");
+  return hs;
+}
+
 }  // namespace
 
 ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
@@ -170,11 +180,7 @@ ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
       links.expectArray();
       for (std::size_t k = 0; k < links.size(); ++k) {
         const Json h = links[k];
-        h.expectObject();
-        ImportedHotspot hs;
-        hs.yaw = radToDeg(h["yaw"].number());
-        hs.pitch = -radToDeg(h["pitch"].number());
-        if (std::abs(hs.pitch) > 90) h["pitch"].fail("a pitch beyond +-pi/2");
+        ImportedHotspot hs = placedHotspot(h);
         if (!h["target"].present()) h.fail("a link hotspot needs a target");
         hs.target = h["target"].string();
         const auto it = std::find(ids.begin(), ids.end(), hs.target);
@@ -197,11 +203,7 @@ ImportedTour readMarzipano(const JsonDoc& doc, const ImportOptions& options) {
       infos.expectArray();
       for (std::size_t k = 0; k < infos.size(); ++k) {
         const Json h = infos[k];
-        h.expectObject();
-        ImportedHotspot hs;
-        hs.yaw = radToDeg(h["yaw"].number());
-        hs.pitch = -radToDeg(h["pitch"].number());
-        if (std::abs(hs.pitch) > 90) h["pitch"].fail("a pitch beyond +-pi/2");
+        ImportedHotspot hs = placedHotspot(h);
         if (h["title"].present()) hs.title = h["title"].string();
         if (h["text"].present()) hs.text = h["text"].string();
         if (hs.text.empty()) {

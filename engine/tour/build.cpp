@@ -2,6 +2,8 @@
 // a map's header, the diagnostics the commands print, the plan and the job lines.
 #include "engine/tour/build.hpp"
 
+#include "engine/tour/lint.hpp"
+
 #include <sys/stat.h>
 
 #include <cmath>
@@ -16,23 +18,9 @@ namespace {
 
 constexpr const char* kStampPrefix = "occ build 1";
 
-// A path in double quotes with JSON's escapes for '"', '\' and control characters, so that a
-// stamp splits unambiguously on "; ".
+// A path in double quotes with JSON's escapes, so that a stamp splits unambiguously on "; ".
 std::string stampQuote(const std::string& s) {
-  std::string o = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += char(c);
-    } else if (c < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else {
-      o += char(c);
-    }
-  }
-  return o + "\"";
+  return std::string("\"").append(jsonEscape(s)).append("\"");
 }
 
 std::string num(double v) {

@@ -32,38 +32,6 @@ bool leavesFolder(const std::string& map, const std::string& dir) {
   return first == "..";
 }
 
-std::string jsonEscape(const std::string& s) {
-  std::string o;
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        o += "\\\"";
-        break;
-      case '\\':
-        o += "\\\\";
-        break;
-      case '\n':
-        o += "\\n";
-        break;
-      case '\r':
-        o += "\\r";
-        break;
-      case '\t':
-        o += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += char(c);
-        }
-    }
-  }
-  return o;
-}
-
 }  // namespace
 
 void lintGraph(const Tour& t, const std::vector<double>& resolutions,
@@ -178,6 +146,38 @@ LintResult lintTour(const std::string& path, const LintOptions& options) {
                    });
   for (const auto& d : r.diagnostics) (d.severity == Severity::Error ? r.errors : r.warnings)++;
   return r;
+}
+
+std::string jsonEscape(const std::string& s) {
+  std::string o;
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += char(c);
+        }
+    }
+  }
+  return o;
 }
 
 std::string lintJson(const std::string& file, const LintResult& r) {

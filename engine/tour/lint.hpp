@@ -37,4 +37,8 @@ void lintGraph(const Tour& tour, const std::vector<double>& resolutions,
 // "column", "severity", "code", "message"}]}.
 std::string lintJson(const std::string& file, const LintResult& r);
 
+// A string's characters as a JSON string literal's contents (quotes, backslashes and control
+// characters escaped): lint's JSON and occ build's stamp.
+std::string jsonEscape(const std::string& s);
+
 }  // namespace occ
