@@ -4,6 +4,8 @@
 #include "engine/author/import_util.hpp"
 
 #include <filesystem>
+#include <initializer_list>
+#include <optional>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -102,6 +104,22 @@ std::string panorama(const ImportedNode& n, const fs::path& outDir) {
   return s + "}";
 }
 
+// "{yaw: 1, fov: 2}" of the fields that are set (values already formatted), "" when none is.
+std::string flow(std::initializer_list<std::pair<const char*, std::optional<std::string>>> fields) {
+  std::string s;
+  for (const auto& [key, value] : fields)
+    if (value) s += (s.empty() ? "" : ", ") + std::string(key) + ": " + *value;
+  return s.empty() ? s : "{" + s + "}";
+}
+
+std::optional<std::string> num(const std::optional<double>& v) {
+  return v ? std::optional(fmt(*v)) : std::nullopt;
+}
+
+std::optional<std::string> range(const std::optional<std::pair<double, double>>& v) {
+  return v ? std::optional(pair(*v)) : std::nullopt;
+}
+
 }  // namespace
 
 std::string tourYaml(const ImportedTour& t, const std::string& outDirIn) {
@@ -124,20 +142,15 @@ std::string tourYaml(const ImportedTour& t, const std::string& outDirIn) {
     if (!n.title.empty()) o << "    title: " << q(n.title) << "\n";
     o << "    panorama: " << panorama(n, outDir) << "\n";
     if (n.north != 0) o << "    north: " << fmt(n.north) << "\n";
-    if (n.yaw || n.pitch || n.fov) {
-      std::string v;
-      if (n.yaw) v += "yaw: " + fmt(*n.yaw);
-      if (n.pitch) v += std::string(v.empty() ? "" : ", ") + "pitch: " + fmt(*n.pitch);
-      if (n.fov) v += std::string(v.empty() ? "" : ", ") + "fov: " + fmt(*n.fov);
-      o << "    view: {" << v << "}\n";
-    }
-    if (n.yawLimits || n.pitchLimits || n.fovLimits) {
-      std::string l;
-      if (n.yawLimits) l += "yaw: " + pair(*n.yawLimits);
-      if (n.pitchLimits) l += std::string(l.empty() ? "" : ", ") + "pitch: " + pair(*n.pitchLimits);
-      if (n.fovLimits) l += std::string(l.empty() ? "" : ", ") + "fov: " + pair(*n.fovLimits);
-      o << "    limits: {" << l << "}\n";
-    }
+    if (const std::string v =
+            flow({{"yaw", num(n.yaw)}, {"pitch", num(n.pitch)}, {"fov", num(n.fov)}});
+        !v.empty())
+      o << "    view: " << v << "\n";
+    if (const std::string l = flow({{"yaw", range(n.yawLimits)},
+                                    {"pitch", range(n.pitchLimits)},
+                                    {"fov", range(n.fovLimits)}});
+        !l.empty())
+      o << "    limits: " << l << "\n";
     if (n.autorotate) o << "    autorotate: " << autorotate(*n.autorotate) << "\n";
     if (n.hotspots.empty()) continue;
     o << "    hotspots:\n";
@@ -149,13 +162,10 @@ std::string tourYaml(const ImportedTour& t, const std::string& outDirIn) {
       if (!h.url.empty()) o << ", url: " << q(h.url);
       o << ", yaw: " << fmt(h.yaw) << ", pitch: " << fmt(h.pitch);
       const PartialView& v = h.targetView;
-      if (v.yaw || v.pitch || v.fov) {
-        std::string s;
-        if (v.yaw) s += "yaw: " + fmt(*v.yaw);
-        if (v.pitch) s += std::string(s.empty() ? "" : ", ") + "pitch: " + fmt(*v.pitch);
-        if (v.fov) s += std::string(s.empty() ? "" : ", ") + "fov: " + fmt(*v.fov);
-        o << ", target_view: {" << s << "}";
-      }
+      if (const std::string tv =
+              flow({{"yaw", num(v.yaw)}, {"pitch", num(v.pitch)}, {"fov", num(v.fov)}});
+          !tv.empty())
+        o << ", target_view: " << tv;
       if (h.transition) o << ", transition: " << transition(*h.transition);
       o << "}\n";
     }
