@@ -113,18 +113,25 @@ RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t max
   for (int k = 0; k < 256; ++k) lut[k] = srgbToLinear(float(k) / 255.0f);
   const bool eightBit = base == OIIO::TypeDesc::UINT8;
   img.rgb.resize(std::size_t(W * H * 3));
-  tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
-    for (std::int64_t x = 0; x < W; ++x) {
-      const float* p = pix.data() + (y * W + x) * readCh;
-      float* o = img.rgb.data() + (y * W + x) * 3;
-      for (int c = 0; c < 3; ++c) {
-        const float v = p[readCh == 3 ? c : 0];
-        o[c] = !linearise ? v
-               : eightBit ? lut[std::clamp(int(std::lround(v * 255.0f)), 0, 255)]
-                          : srgbToLinear(v);
+  // The decoding chosen once, not per pixel.
+  auto expand = [&](auto decode) {
+    tbb::parallel_for(std::int64_t(0), H, [&](std::int64_t y) {
+      const float* p = pix.data() + y * W * readCh;
+      float* o = img.rgb.data() + y * W * 3;
+      if (readCh == 3) {
+        for (std::int64_t k = 0; k < W * 3; ++k) o[k] = decode(p[k]);
+      } else {
+        for (std::int64_t x = 0; x < W; ++x)
+          o[3 * x] = o[3 * x + 1] = o[3 * x + 2] = decode(p[x * readCh]);
       }
-    }
-  });
+    });
+  };
+  if (!linearise)
+    expand([](float v) { return v; });
+  else if (eightBit)
+    expand([&lut](float v) { return lut[std::clamp(int(std::lround(v * 255.0f)), 0, 255)]; });
+  else
+    expand(srgbToLinear);
   return img;
 }
 
@@ -159,11 +166,15 @@ EnvMap cubeFromFaces(const std::array<const RgbImage*, kCubeFaceCount>& faces) {
   if (layout.height() != size)
     throw MapError("cube: a face of " + std::to_string(size) + " texels");
   EnvMap m = allocateEnvMap(layout, Fill::Zero);
-  tbb::parallel_for(0, layout.height(), [&](int j) {
-    for (int i = 0; i < layout.width(); ++i) {
+  // Each of the layout's six squares (guard 0) is one face seen another way round: which face,
+  // from its centre, and a missing one stays black.
+  tbb::parallel_for(0, kCubeFaceCount * size, [&](int row) {
+    const int square = row / size, j = row % size;
+    const RgbImage* img =
+        faces[int(cubeFacePoint(layout.direction((square + 0.5) * size, 0.5 * size)).face)];
+    if (!img) return;
+    for (int i = square * size; i < (square + 1) * size; ++i) {
       const CubeFacePoint p = cubeFacePoint(layout.texelDirection(i, j));
-      const RgbImage* img = faces[int(p.face)];
-      if (!img) continue;
       // A texel centre maps to a texel centre (a signed permutation of the face coordinates).
       const int x = std::clamp(int(std::lround((p.s + 1.0) * 0.5 * size - 0.5)), 0, size - 1);
       const int y = std::clamp(int(std::lround((p.t + 1.0) * 0.5 * size - 0.5)), 0, size - 1);

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <type_traits>
 
 namespace fs = std::filesystem;
 
@@ -62,23 +63,30 @@ EnvMap levelPanorama(const EnvMap& src, double horizonPitch, double horizonRoll,
   const EnvMap guarded = withGuard(src, 2);
   EnvMap out = allocateEnvMap(src.layout, Fill::None);
   out.meta = src.meta;
-  tbb::parallel_for(0, out.height(), [&](int j) {
-    for (int i = 0; i < out.width(); ++i) {
-      Vec3d d = pose.apply(out.layout.texelDirection(i, j));
-      float* o = out.texel(i, j);
-      if (latlong && shift != 0.0) {
-        // The partial image was placed centred on the horizon; it belongs vOffset higher.
-        const Vec2d ll = toLatLong(d);
-        const double phi = ll.y - shift;
-        if (std::abs(phi) > kHalfPi) {
-          o[0] = o[1] = o[2] = 0.0f;
-          continue;
+  // The variant chosen once: with the vertical shift (a partial latlong) or without.
+  auto fill = [&](auto shifted) {
+    tbb::parallel_for(0, out.height(), [&](int j) {
+      for (int i = 0; i < out.width(); ++i) {
+        Vec3d d = pose.apply(out.layout.texelDirection(i, j));
+        float* o = out.texel(i, j);
+        if constexpr (decltype(shifted)::value) {
+          // The partial image was placed centred on the horizon; it belongs vOffset higher.
+          const Vec2d ll = toLatLong(d);
+          const double phi = ll.y - shift;
+          if (std::abs(phi) > kHalfPi) {  // beyond the pole: the photo has nothing there
+            o[0] = o[1] = o[2] = 0.0f;
+            continue;
+          }
+          d = fromLatLong(ll.x, phi);
         }
-        d = fromLatLong(ll.x, phi);
+        tap(guarded, guarded.layout.toPixel(d), o);
       }
-      tap(guarded, guarded.layout.toPixel(d), o);
-    }
-  });
+    });
+  };
+  if (latlong && shift != 0.0)
+    fill(std::true_type{});
+  else
+    fill(std::false_type{});
   return out;
 }
 
