@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 
 namespace occ {
 
@@ -31,6 +32,22 @@ void createParentDirectories(const std::string& path) {
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw FileError(parent.string() + ": cannot create folder (" + ec.message() + ")");
+}
+
+std::string absoluteParentDir(const std::string& path) {
+  std::error_code ec;
+  fs::path abs = fs::absolute(fs::path(path), ec);
+  if (ec) abs = fs::path(path);
+  return abs.lexically_normal().parent_path().string();
+}
+
+void requireReadableFile(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FileError(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw FileError(path + ": is a directory, expected an image");
+  if (!std::ifstream(path, std::ios::binary))
+    throw FileError(path + ": cannot be opened for reading");
+  if (fs::file_size(path, ec) == 0) throw FileError(path + ": empty file");
 }
 
 }  // namespace occ

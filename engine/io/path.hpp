@@ -16,4 +16,13 @@ std::string lowerExtension(const std::string& path);
 // FileError naming the folder when one cannot be created.
 void createParentDirectories(const std::string& path);
 
+// The folder holding path, absolute and normalised ("a/../b/t.yaml" -> "/cwd/b"): where files a
+// tour or script names relative to itself are looked up.
+std::string absoluteParentDir(const std::string& path);
+
+// Throws FileError "PATH: no such file" (or: is a directory, cannot be opened for reading, empty
+// file) unless path is a non-empty regular file this process can read: the first check of every
+// image reader, so each failure gets its own words.
+void requireReadableFile(const std::string& path);
+
 }  // namespace occ

@@ -1,6 +1,7 @@
 #include "engine/maps/cube_input.hpp"
 
 #include "engine/io/image.hpp"
+#include "engine/io/path.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -66,13 +67,7 @@ CubeFacePoint cubeFacePoint(const Vec3d& d) {
 }
 
 RgbImage readRgbImage(const std::string& path, bool decodeSrgb, std::int64_t maxBytes) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw MapError(path + ": no such file");
-  if (fs::is_directory(path, ec)) throw MapError(path + ": is a directory, expected an image");
-  if (!std::ifstream(path, std::ios::binary))
-    throw MapError(path + ": cannot be opened for reading");
-  if (fs::file_size(path, ec) == 0) throw MapError(path + ": empty file");
+  requireReadableFile(path);
   ImageReader in(path);
   const ImageInfo& spec = in.info();
   const std::int64_t W = spec.width, H = spec.height;

@@ -4,6 +4,7 @@
 
 #include "engine/diag/format.hpp"
 #include "engine/io/image.hpp"
+#include "engine/io/path.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -30,13 +31,7 @@ std::string fmt(double v) {
 
 EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt,
                          const ProgressFn& progress) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw MapError(path + ": no such file");
-  if (fs::is_directory(path, ec)) throw MapError(path + ": is a directory, expected an image");
-  if (!std::ifstream(path, std::ios::binary))
-    throw MapError(path + ": cannot be opened for reading");
-  if (fs::file_size(path, ec) == 0) throw MapError(path + ": empty file");
+  requireReadableFile(path);
   const bool partial = opt.hfovDeg || opt.vfovDeg;
   if (isOccMapFile(path)) {
     if (partial)

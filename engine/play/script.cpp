@@ -1,5 +1,6 @@
 #include "engine/play/script.hpp"
 
+#include "engine/io/path.hpp"
 #include "engine/play/script_parser.hpp"
 #include "engine/play/steps.hpp"
 #include "engine/tour/tour.hpp"
@@ -325,10 +326,7 @@ void ScriptParser::checkIds(const Script& sc) {
 namespace {
 
 fs::path absoluteDir(const std::string& path) {
-  std::error_code ec;
-  fs::path abs = fs::absolute(fs::path(path), ec);
-  if (ec) abs = fs::path(path);
-  return abs.lexically_normal().parent_path();
+  return fs::path(absoluteParentDir(path));
 }
 
 }  // namespace

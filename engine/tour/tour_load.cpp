@@ -1,5 +1,6 @@
 // The tour file as a whole (engine/tour/tour_parser.hpp): ids, targets, maps and the start, the
 // merge of `defaults:` into every node, and the entry points loadTour / parseTour.
+#include "engine/io/path.hpp"
 #include "engine/tour/tour_parser.hpp"
 
 #include <yaml-cpp/depthguard.h>
@@ -242,10 +243,7 @@ Tour Parser::tour(const YAML::Node& root, const fs::path& dir) {
 namespace {
 
 fs::path absoluteDir(const std::string& path) {
-  std::error_code ec;
-  fs::path abs = fs::absolute(fs::path(path), ec);
-  if (ec) abs = fs::path(path);
-  return abs.lexically_normal().parent_path();
+  return fs::path(absoluteParentDir(path));
 }
 
 SourceMark markOfException(const YAML::Exception& e) {
