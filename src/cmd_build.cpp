@@ -45,8 +45,10 @@ occ::cli::Register reg{
            app.add_option("--jobs", o->jobs,
                           "Convert nothing; write FILE with one shell command per stale node "
                           "(absolute paths, each writes its map atomically) for GNU parallel "
-                          "or a job array");
-       app.add_option("--node", o->node, "Build this node only (what each line of --jobs runs)");
+                          "or a job array")
+               ->type_name("FILE");
+       app.add_option("--node", o->node, "Build this node only (what each line of --jobs runs)")
+           ->type_name("ID");
        auto mem = app.add_option("--max-memory", o->maxMemoryGiB,
                                  "Refuse a node whose photo and map need more, GiB")
                       ->check(CLI::Range(0.001, 1024.0))
@@ -143,7 +145,8 @@ int run(const Options& o) {
       std::error_code ec;
       fs::create_directories(fs::path(n.map).parent_path(), ec);  // the jobs may run at once
       text += occ::buildJobLine(self, o.tour, n,
-                                o.maxMemoryGiven ? std::optional(o.maxMemoryGiB) : std::nullopt) +
+                                o.maxMemoryGiven ? std::optional(o.maxMemoryGiB) : std::nullopt,
+                                o.force) +
               "\n";
     }
     occ::writeFileAtomically(o.jobs, [&](const std::string& tmp) {

@@ -218,12 +218,13 @@ std::string shellQuote(const std::string& s) {
 }
 
 std::string buildJobLine(const std::string& occBinary, const std::string& tourFile,
-                         const TourNode& node, std::optional<double> maxMemoryGiB) {
+                         const TourNode& node, std::optional<double> maxMemoryGiB, bool force) {
   std::error_code ec;
   fs::path tour = fs::absolute(tourFile, ec);
   std::string line = shellQuote(fs::absolute(occBinary, ec).lexically_normal().string()) +
                      " build " + shellQuote(tour.lexically_normal().string()) + " --node " +
                      shellQuote(node.id);
+  if (force) line += " --force";
   if (maxMemoryGiB) line += " --max-memory " + num(*maxMemoryGiB);
   return line;
 }

@@ -56,9 +56,10 @@ std::vector<BuildItem> planBuild(const Tour& tour, bool force);
 std::string shellQuote(const std::string& s);
 
 // One self-contained shell command that builds the node's map: `'OCC' build 'TOUR' --node 'ID'`
-// with absolute paths (and `--max-memory` when given), for GNU parallel or a job array.
+// with absolute paths (and `--force`, `--max-memory` when given), for GNU parallel or a job array.
 std::string buildJobLine(const std::string& occBinary, const std::string& tourFile,
-                         const TourNode& node, std::optional<double> maxMemoryGiB = {});
+                         const TourNode& node, std::optional<double> maxMemoryGiB = {},
+                         bool force = false);
 
 struct BuildResult {
   Layout layout;

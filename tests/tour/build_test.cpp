@@ -224,9 +224,9 @@ TEST(Build, ShellQuotingAndJobLinesAreSelfContained) {
   const Tour t = load(dir / "tour.yaml");
   EXPECT_EQ(buildJobLine("/opt/occ/bin/occ", (dir / "tour.yaml").string(), t.nodes[1]),
             "'/opt/occ/bin/occ' build '" + (dir / "tour.yaml").string() + "' --node 'b'");
-  EXPECT_EQ(
-      buildJobLine("/usr/bin/occ", (dir / "tour.yaml").string(), t.nodes[0], 2.5),
-      "'/usr/bin/occ' build '" + (dir / "tour.yaml").string() + "' --node 'a' --max-memory 2.5");
+  EXPECT_EQ(buildJobLine("/usr/bin/occ", (dir / "tour.yaml").string(), t.nodes[0], 2.5, true),
+            "'/usr/bin/occ' build '" + (dir / "tour.yaml").string() +
+                "' --node 'a' --force --max-memory 2.5");
 }
 
 // Pannellum's correction, literally as libpannellum's render() turns a view (pitch, yaw) before
