@@ -98,6 +98,41 @@ TEST(BuildCli, APhotoThatCannotBeReadIsNamedTheOthersConvertAndNoPartialMapIsLef
   EXPECT_TRUE(has(lint.out, "run 'occ build tour.yaml'")) << lint.out;
 }
 
+TEST(BuildCli, RenderPlayAndViewNameAStaleMapAndSayToRunOccBuild) {
+  const fs::path dir = setUp();
+  ASSERT_EQ(test::runOcc(dir, "build tour.yaml").status, 0);
+  test::writeEquirect((dir / "photos/b.exr").string(), 64,
+                      [](const Vec3d& d) { return 0.5 * test::codedScene(d); });
+  const std::string stale =
+      "tour.yaml:9:15: warning: node 'b': map .occ-cache/tour/b.exr is out of date (photo "
+      "photos/b.exr changed since the map was built); run 'occ build tour.yaml'\n";
+  test::Run r = test::runOcc(dir, "render tour.yaml b.png --node b --size 32x16");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, stale);
+  r = test::runOcc(
+      dir, "render tour.yaml a.png --node a --size 32x16");  // another node: not its business
+  EXPECT_EQ(r.err, "");
+  test::writeText(
+      dir / "walk.yaml",
+      "occ_script: 1\ntour: tour.yaml\nsize: [32, 16]\nsteps:\n  - expect: {node: a}\n");
+  r = test::runOcc(dir, "play walk.yaml --quiet");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, stale);
+  r = test::runOcc(dir, "view tour.yaml --frames 1 </dev/null");
+  EXPECT_EQ(r.err.rfind(stale, 0), 0u) << r.err;  // then the window (or no display)
+  // A map never built: an error for all of them, naming the node.
+  fs::remove(dir / ".occ-cache/tour/c.exr");
+  const std::string missing = "node 'c': map not built yet (looked for " +
+                              (dir / ".occ-cache/tour/c.exr").string() +
+                              "); run 'occ build tour.yaml'";
+  for (const char* cmd : {"render tour.yaml c.png --node c --size 32x16", "play walk.yaml",
+                          "view tour.yaml --frames 1"}) {
+    r = test::runOcc(dir, cmd);
+    EXPECT_EQ(r.status, 1) << cmd;
+    EXPECT_NE(r.err.find(missing), std::string::npos) << cmd << ": " << r.err;
+  }
+}
+
 TEST(BuildCli, UsageErrorsExitTwo) {
   const fs::path dir = setUp();
   test::Run r = test::runOcc(dir, "build tour.yaml --node bb");
