@@ -86,7 +86,7 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt,
     return srgbToLinear(v);
   };
 
-  img.meta.source = fs::path(path).filename().string();
+  img.meta.source = std::filesystem::path(path).filename().string();
   img.meta.pixelType = integer ? PixelType::Half : PixelType::Float;
   auto rgbAt = [&](std::int64_t x, std::int64_t y, float* o) {
     const float* p = pix.data() + (y * W + x) * readCh;
