@@ -247,6 +247,8 @@ struct Reader {
     for (const auto& [key, v] : m.members())
       if (key == "fallbackPath" || key == "shtHash" || key == "equirectangularThumbnail")
         v.warn("not carried over (a preview; occ uses the full tiles)");
+      else if (key == "missingTiles")
+        v.warn("not carried over: every tile of the highest level must exist");
       else if (key != "basePath" && key != "path" && key != "extension" &&
                key != "tileResolution" && key != "maxLevel" && key != "cubeResolution" &&
                key != "missingTiles")
