@@ -1,5 +1,7 @@
 // occ build TOUR: converts the photos of a tour's `panorama:` nodes into their maps, those that
 // are stale (engine/tour/build.hpp); --check, --dry-run and --jobs only look.
+#include "engine/diag/suggest.hpp"
+#include "engine/io/atomic_write.hpp"
 #include "engine/tour/build.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
