@@ -24,11 +24,12 @@ ARCHITECTURE = """# Architecture
 | `geometry` | directions | std, GLM |
 | `io` | files | std, OpenImageIO |
 | `diag` | diagnostics | std, yaml-cpp |
-| `maps` | maps | `geometry`, `io` |
+| `maps` | maps | `geometry`, `io`, `diag` |
 | `scene` | scenes | `maps`, `diag` |
-| `render` | the ray caster | `maps` |
+| `render` | the ray caster | `maps`, `diag` |
 | `tour` | tours | `render`, `diag` |
 | `play` | scripts | `tour` |
+| `author` | imports | `tour` |
 
 See [the geometry](geometry.md#layouts) and [the code](../engine/geometry/a.hpp).
 """
@@ -69,7 +70,7 @@ CLEAN = {
 CASES = [
     ("upward include", {"engine/maps/bad.cpp": '#include "engine/scene/s.hpp"\n'},
      {("include", "engine/maps/bad.cpp")}),
-    ("sideways include", {"engine/render/bad.cpp": '#include "engine/diag/d.hpp"\n'},
+    ("sideways include", {"engine/render/bad.cpp": '#include "engine/scene/s.hpp"\n'},
      {("include", "engine/render/bad.cpp")}),
     ("relative include", {"engine/maps/rel.cpp": '#include "../scene/s.hpp"\n'},
      {("include", "engine/maps/rel.cpp")}),
@@ -110,7 +111,7 @@ CASES = [
     ("tracker in CMake", {"tests/cli/y.cmake": 'set(A "x") # tests of issue 8\n'},
      {("tracker", "tests/cli/y.cmake")}),
     ("table disagrees", {"docs/architecture.md": ARCHITECTURE.replace(
-        "| `render` | the ray caster | `maps` |", "| `render` | the ray caster | `maps`, `tour` |")},
+        "| `render` | the ray caster | `maps`, `diag` |", "| `render` | the ray caster | `maps`, `tour` |")},
      {("table", "docs/architecture.md")}),
 ]
 
