@@ -1,10 +1,12 @@
 // occ convert IN OUT: an equirectangular image (any format OpenImageIO reads) or an OCC map of any
-// layout, into an OCC map file of any layout (docs/map-format.md).
+// layout, into a tiled multi-resolution OCC map file of any layout (docs/map-format.md).
 #include "engine/maps/convert.hpp"
+#include "engine/maps/levels.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,11 +18,11 @@ struct Options {
   std::string layout = "cross";
   double delta = 0;
   int width = 0;
-  int guard = -1;
+  int tile = occ::kDefaultTileSize;
   std::string pixelType = "auto";
   std::string negatives = "keep";
   double hfov = 0, vfov = 0;
-  double maxMemoryGiB = 4;
+  double memoryMiB = 1024, maxMemoryGiB = 0;
   bool timing = false, check = false;
 };
 
@@ -45,9 +47,9 @@ occ::cli::Register reg{
        app.add_option("--width", o->width, "Texels around the equator: delta = 2 pi / N, for every layout")
            ->check(CLI::Range(4, 1000000))
            ->excludes(d);
-       app.add_option("--guard", o->guard,
-                      "Guard band in texels (default: 4, latlong 0 so that it stays W x W/2)")
-           ->check(CLI::Range(0, 64));
+       app.add_option("--tile", o->tile, "Tile side in texels: 16, 32, ..., 4096")
+           ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096}))
+           ->capture_default_str();
        app.add_option("--pixel-type", o->pixelType,
                       "half, float, or auto: half when the data fits half's range and precision")
            ->check(CLI::IsMember({"auto", "half", "float"}))
@@ -61,10 +63,18 @@ occ::cli::Register reg{
                       "centred on forward")
            ->check(CLI::Range(0.01, 360.0));
        app.add_option("--vfov", o->vfov, "... and this many degrees high")->check(CLI::Range(0.01, 180.0));
-       app.add_option("--max-memory", o->maxMemoryGiB, "Refuse inputs or outputs needing more, GiB")
+       auto* memory = app.add_option("--memory", o->memoryMiB,
+                                     "Memory budget, MiB: the input image and the output map are "
+                                     "held whole while converting, and each must fit")
+                          ->check(CLI::Range(1.0, 1048576.0))
+                          ->capture_default_str();
+       app.add_option("--max-memory", o->maxMemoryGiB,
+                      "The same budget in GiB (the older spelling)")
            ->check(CLI::Range(0.001, 1024.0))
-           ->capture_default_str();
-       app.add_flag("--timing", o->timing, "Print the resampling time and speed in Mtexels/s");
+           ->excludes(memory);
+       app.add_flag(
+           "--timing", o->timing,
+           "Print the resampling time and speed in Mtexels/s, and the reading and writing times");
        app.add_flag("--check", o->check,
                     "Print the solid-angle-weighted mean radiance of input and output");
        return [o] { return run(*o); };
@@ -83,7 +93,9 @@ int run(const Options& o) {
   if (!hasExrExtension(o.out)) throw Failure(o.out + ": an OCC map is an OpenEXR file; give the output a .exr name");
   const auto kind = occ::parseLayoutKind(o.layout);
   if (!kind) throw Failure("unknown layout '" + o.layout + "' (cross, clover, octahedral, cross-ea, latlong, cube)");
-  const auto budget = std::int64_t(o.maxMemoryGiB * double(std::int64_t(1) << 30));
+  const auto budget = o.maxMemoryGiB > 0
+                          ? std::int64_t(o.maxMemoryGiB * double(std::int64_t(1) << 30))
+                          : std::int64_t(o.memoryMiB * double(1 << 20));
 
   occ::PanoramaOptions popt;
   if (o.hfov > 0) popt.hfovDeg = o.hfov;
@@ -97,11 +109,14 @@ int run(const Options& o) {
     std::snprintf(line.data(), line.size() + 1, format, args...);
     bar.print(line);
   };
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   occ::EnvMap src;
   {
     const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
     src = occ::loadPanoramaOrMap(o.in, popt, bar.stage(0.0, 0.35));
   }
+  const double readSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
   const auto counts = occ::sanitizeTexels(
       src, o.negatives == "clamp" ? occ::NegativePolicy::Clamp : occ::NegativePolicy::Keep);
@@ -114,14 +129,17 @@ int run(const Options& o) {
   const double delta = o.width > 0 ? occ::kTwoPi / o.width : o.delta > 0 ? o.delta : occ::defaultDelta(src);
   occ::Layout dst;
   try {
-    dst = occ::Layout::fromDelta(*kind, delta, o.guard >= 0 ? o.guard : occ::defaultGuard(*kind));
+    // The guard band every level of a map file has (also latlong's: the file is not 2:1).
+    dst = occ::Layout::fromDelta(*kind, delta, occ::kRenderGuard);
   } catch (const std::exception& e) {
     throw Failure(std::string("delta ") + std::to_string(delta) + ": " + e.what());
   }
   const std::int64_t outBytes = dst.texelCount() * 12;
   if (outBytes > budget)
-    throw Failure(o.out + ": a " + std::to_string(dst.width()) + " x " + std::to_string(dst.height()) +
-                  " map needs " + std::to_string(outBytes >> 20) + " MiB, more than --max-memory");
+    throw Failure(o.out + ": a " + std::to_string(dst.width()) + " x " +
+                  std::to_string(dst.height()) + " map needs " + std::to_string(outBytes >> 20) +
+                  " MiB as float, more than the budget of " + std::to_string(budget >> 20) +
+                  " MiB (--memory)");
 
   occ::EnvMap out;
   occ::ConvertTiming timing;
@@ -148,22 +166,32 @@ int run(const Options& o) {
                         ? inName
                         : inName + " (from " + src.meta.source + ")";
   out.meta.createdBy = "occ convert";
-  occ::writeMap(out, o.out, bar.stage(0.6, 1.0));
+  occ::MapStats in, converted;
+  if (o.check) in = occ::mapStats(src), converted = occ::mapStats(out);
+  src = {};  // the input is no longer needed: its memory goes before the levels are made
+  const auto t1 = Clock::now();
+  occ::writeMap(std::move(out), o.out, bar.stage(0.6, 1.0), o.tile);
   bar.finish();
+  const double writeSeconds = std::chrono::duration<double>(Clock::now() - t1).count();
 
-  std::printf("wrote %s: %s, %d x %d texels, delta %.6g rad, guard %d\n", o.out.c_str(),
-              std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(), dst.guard());
+  const std::size_t levels = occ::levelLayouts(dst).size();
+  std::printf(
+      "wrote %s: %s, %d x %d texels, delta %.6g rad, guard %d, %zu level%s in %d x %d tiles\n",
+      o.out.c_str(), std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(),
+      dst.guard(), levels, levels == 1 ? "" : "s", o.tile, o.tile);
   if (o.timing)
     std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s (prepare %.3f s, allocate %.3f s, "
                 "resample %.3f s: %.1f Mtexels/s)\n",
                 double(dst.texelCount()) * 1e-6, seconds, double(dst.texelCount()) * 1e-6 / seconds,
                 timing.prepare, timing.allocate, timing.resample,
                 double(dst.texelCount()) * 1e-6 / std::max(timing.resample, 1e-9));
-  if (o.check) {
-    const auto a = occ::mapStats(src), b = occ::mapStats(out);
+  if (o.timing)
+    std::printf("read the input in %.3f s; wrote the map (levels and tiles) in %.3f s\n",
+                readSeconds, writeSeconds);
+  if (o.check)
     std::printf("mean radiance (solid-angle weighted, luminance): in %.6g, out %.6g (%+.3f %%)\n",
-                a.meanLuminance, b.meanLuminance, 100.0 * (b.meanLuminance / a.meanLuminance - 1.0));
-  }
+                in.meanLuminance, converted.meanLuminance,
+                100.0 * (converted.meanLuminance / in.meanLuminance - 1.0));
   return 0;
 }
 

@@ -27,7 +27,8 @@ constexpr int kDefaultSupersamples = 4;
 struct Args {
   std::string scene, outDir, layout = "cross";
   double delta = 0;
-  int width = 0, ss = kDefaultSupersamples, threads = 0;
+  int width = 0, ss = kDefaultSupersamples, threads = 0, tile = occ::kDefaultTileSize;
+  double memoryMiB = 1024;
   std::vector<std::string> viewpoints;
   bool list = false;
 };
@@ -76,6 +77,13 @@ occ::cli::Register reg{
            ->expected(1)  // one name per occurrence: `--viewpoint hall OUTDIR` keeps OUTDIR
            ->allow_extra_args(false)
            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+       app.add_option("--tile", a->tile, "Tile side of the map files in texels: 16, 32, ..., 4096")
+           ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096}))
+           ->capture_default_str();
+       app.add_option("--memory", a->memoryMiB,
+                      "Memory budget, MiB: a map is rendered whole (float RGB) and must fit")
+           ->check(CLI::Range(1.0, 1048576.0))
+           ->capture_default_str();
        app.add_option("--threads", a->threads, "Render threads (0 = all cores)")
            ->capture_default_str()
            ->check(CLI::Range(0, 1024));
@@ -134,9 +142,18 @@ int run(const Args& a) {
   if (todo.empty()) throw occ::cli::Failure(a.scene + ": the scene has no viewpoints to render");
 
   const occ::LayoutKind kind = *occ::parseLayoutKind(a.layout);
-  const occ::Layout layout = a.delta > 0 ? occ::Layout::fromDelta(kind, a.delta)
-                             : occ::Layout::fromWidth(kind, a.width > 0 ? a.width : kDefaultWidth,
-                                                      occ::defaultGuard(kind));
+  // The guard band every level of a map file has (also latlong's).
+  const occ::Layout layout =
+      a.delta > 0
+          ? occ::Layout::fromDelta(kind, a.delta, occ::kRenderGuard)
+          : occ::Layout::fromWidth(kind, a.width > 0 ? a.width : kDefaultWidth, occ::kRenderGuard);
+  const std::int64_t need = layout.texelCount() * 12,
+                     budget = std::int64_t(a.memoryMiB * double(1 << 20));
+  if (need > budget)
+    throw occ::cli::Failure(a.scene + ": a " + std::to_string(layout.width()) + " x " +
+                            std::to_string(layout.height()) + " map needs " +
+                            std::to_string(need >> 20) + " MiB as float, more than the budget of " +
+                            std::to_string(budget >> 20) + " MiB (--memory)");
 
   std::error_code ec;
   std::filesystem::create_directories(a.outDir, ec);
@@ -163,15 +180,16 @@ int run(const Args& a) {
       bar.finish();
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    occ::writeMap(map, out);
     float peak = 0;
     for (float x : map.rgb) peak = std::max(peak, x);
+    const bool isFloat = map.meta.pixelType == occ::PixelType::Float;
+    occ::writeMap(std::move(map), out, {}, a.tile);
     const double rays = double(layout.texelCount()) * a.ss;
     totalSeconds += seconds;
     totalRays += rays;
     std::printf("%-12s %s  %.1f Mrays in %.2f s = %.2f Mrays/s, max %.6g, %s\n", v->name.c_str(),
                 out.c_str(), rays / 1e6, seconds, rays / 1e6 / seconds, peak,
-                map.meta.pixelType == occ::PixelType::Float ? "float" : "half");
+                isFloat ? "float" : "half");
   }
   const double cpuSeconds = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
   std::printf("total: %.1f Mrays in %.2f s = %.2f Mrays/s (%.2f s of CPU, %.2f Mrays per CPU second, "

@@ -31,7 +31,9 @@ for p in "${panos[@]}"; do
     ms=$(( ($(date +%s%N) - start) / 1000000 ))
     read -r texels ptype lum < <("$occ" info "$dir/m.exr" --json | python3 -c \
       'import json,sys; d=json.load(sys.stdin); print(d["texels"], d["pixel_type"], "%.5g" % d["luminance"]["mean"])')
-    diff=$(oiiotool "$p" "$dir/back.exr" --diff 2>&1 || true)
+    # The map file keeps a guard band of 4 texels (latlong too) and its coarser levels as further
+    # parts: level 0 without the band is the panorama.
+    diff=$(oiiotool "$p" "$dir/back.exr" --subimage 0 --cut "${width}x$((width / 2))+4+4" --diff 2>&1 || true)
     psnr=$(sed -nE 's/.*Peak SNR = *([0-9.inf]+).*/\1/p' <<< "$diff")
     # oiiotool prints no figures for identical images (latlong to latlong is a copy).
     if [ -z "$psnr" ] && grep -q '^PASS' <<< "$diff"; then psnr=identical; fi

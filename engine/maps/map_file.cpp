@@ -1,19 +1,20 @@
 #include "engine/maps/map_file.hpp"
 
-#include <Imath/half.h>
+#include "engine/maps/levels.hpp"
+#include "engine/maps/tiled_map.hpp"
+
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfDoubleAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfIntAttribute.h>
-#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
+#include <OpenEXR/ImfTileDescriptionAttribute.h>
 #include <OpenEXR/ImfVersion.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -24,6 +25,7 @@
 #include <fstream>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include <csignal>
 
@@ -37,22 +39,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The attribute names of docs/map-format.md.
-constexpr const char* kAttrLayout = "occ:layout";
-constexpr const char* kAttrDelta = "occ:delta";
-constexpr const char* kAttrGuard = "occ:guard";
-constexpr const char* kAttrVersion = "occ:formatVersion";
-constexpr const char* kAttrSource = "occ:source";
-constexpr const char* kAttrCreatedBy = "occ:createdBy";
+using namespace detail;
 
 constexpr int kMaxSide = 1'000'000;  // the geometry module's limit on texels a side
-
-void initExrThreads() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
-  });
-}
+constexpr int kMaxParts = 1000;      // parts of a multi-part file (a tiled map has at most 18)
 
 std::int64_t fileSize(const std::string& path) {
   std::error_code ec;
@@ -72,11 +62,6 @@ int fixedAttributeSize(const std::string& type) {
   for (const auto& [name, bytes] : sizes)
     if (type == name) return bytes;
   return -1;
-}
-
-std::uint32_t littleEndian32(const char* p) {
-  return std::uint32_t(std::uint8_t(p[0])) | std::uint32_t(std::uint8_t(p[1])) << 8 |
-         std::uint32_t(std::uint8_t(p[2])) << 16 | std::uint32_t(std::uint8_t(p[3])) << 24;
 }
 
 // True when a chlist, preview or stringvector value is exactly `v` long by its own contents.
@@ -108,8 +93,9 @@ bool valueFillsItsSize(const std::string& type, const std::string& v) {
   return true;
 }
 
-// Walks the first header's attribute list (name\0 type\0 int32 size, data) before OpenEXR parses
-// it, so that a corrupt size can never make the parser allocate more than the file holds.
+// Walks the headers' attribute lists (name\0 type\0 int32 size, data; every header of a
+// multi-part file, whose list ends with an empty header) before OpenEXR parses them, so that a
+// corrupt size can never make the parser allocate more than the file holds.
 void checkHeaderBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw MapError(path + ": cannot be opened for reading");
@@ -117,9 +103,12 @@ void checkHeaderBytes(const std::string& path) {
   char magic[8];
   if (size < 8 || !in.read(magic, 8)) throw MapError(path + ": not an OpenEXR file (too short)");
   if (!Imf::isImfMagic(magic)) throw MapError(path + ": not an OpenEXR file (bad magic number)");
+  const bool multipart = Imf::isMultiPart(int(littleEndian32(magic + 4)));
   std::int64_t pos = 8;
-  for (int count = 0;; ++count) {
-    if (count > 10000) throw MapError(path + ": corrupt OpenEXR header (too many attributes)");
+  int count = 0;
+  // Reads one attribute; false at the header's end (an empty name).
+  const auto attribute = [&]() {
+    if (++count > 10000) throw MapError(path + ": corrupt OpenEXR header (too many attributes)");
     std::string name, type;
     for (std::string* s : {&name, &type}) {
       char c;
@@ -129,13 +118,12 @@ void checkHeaderBytes(const std::string& path) {
       }
       if (!in) throw MapError(path + ": truncated OpenEXR header");
       pos += std::int64_t(s->size()) + 1;
-      if (s == &name && name.empty()) return;  // end of the header
+      if (s == &name && name.empty()) return false;  // end of the header
     }
-    unsigned char b[4];
-    if (!in.read(reinterpret_cast<char*>(b), 4)) throw MapError(path + ": truncated OpenEXR header");
+    char b[4];
+    if (!in.read(b, 4)) throw MapError(path + ": truncated OpenEXR header");
     pos += 4;
-    const std::int32_t n = std::int32_t(std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 |
-                                        std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24);
+    const std::int32_t n = std::int32_t(littleEndian32(b));
     if (n < 0 || pos + n > size)
       throw MapError(path + ": corrupt OpenEXR header (attribute '" + name + "' of " +
                      std::to_string(n) + " bytes in a file of " + std::to_string(size) + ")");
@@ -156,6 +144,15 @@ void checkHeaderBytes(const std::string& path) {
       in.seekg(n, std::ios::cur);  // read by its size (string, floatvector, unknown types)
     }
     pos += n;
+    return true;
+  };
+  for (int part = 0;; ++part) {
+    if (part >= kMaxParts) throw MapError(path + ": corrupt OpenEXR header (too many parts)");
+    while (attribute()) {
+    }
+    if (!multipart) return;
+    if (in.peek() == '\0') return;  // the empty header that ends a multi-part file's list
+    if (!in) throw MapError(path + ": truncated OpenEXR header");
   }
 }
 
@@ -230,10 +227,59 @@ MapHeader parseHeader(const std::string& path, const Imf::Header& h) {
   return out;
 }
 
-std::string what(const std::exception& e) {
-  std::string s = e.what();
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  return s;
+// The level table of a tiled map (MapHeader::tiled): part k is level k, the layout
+// levelLayouts gives, in square ONE_LEVEL tiles of one size, all parts of one pixel type, with
+// occ:level = k; part 0 says how many levels (occ:levels). `out` is part 0's parse.
+void parseLevelTable(const std::string& path, const std::vector<Imf::Header>& parts,
+                     MapHeader& out) {
+  const Imf::Header& h0 = parts[0];
+  const auto* levelsAttr = attr<Imf::IntAttribute>(h0, kAttrLevels);
+  if (!levelsAttr || !out.isOccMap) return;  // another program's multi-part file: read part 0 whole
+  const auto bad = [&](int k, const std::string& why) {
+    return MapError(path + ": corrupt tiled OCC map (level " + std::to_string(k) + " " + why + ")");
+  };
+  const std::vector<Layout> layouts = levelLayouts(out.layout);
+  if (levelsAttr->value() != int(parts.size()) || parts.size() != layouts.size())
+    throw MapError(path + ": corrupt tiled OCC map (" + std::string(kAttrLevels) + " = " +
+                   std::to_string(levelsAttr->value()) + ", " + std::to_string(parts.size()) +
+                   " parts, the layout has " + std::to_string(layouts.size()) + " levels)");
+  if (out.layout.guard() != kRenderGuard)
+    throw bad(0, "has guard " + std::to_string(out.layout.guard()) + ", not " +
+                     std::to_string(kRenderGuard));
+  std::int64_t tiles = 0;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Imf::Header& h = parts[k];
+    const int level = int(k);
+    if (!h.hasType() || h.type() != Imf::TILEDIMAGE || !h.hasTileDescription())
+      throw bad(level, "is not tiled");
+    const Imf::TileDescription td = h.tileDescription();
+    if (td.mode != Imf::ONE_LEVEL || td.xSize != td.ySize || !validTileSize(int(td.xSize)))
+      throw bad(level,
+                "has " + std::to_string(td.xSize) + " x " + std::to_string(td.ySize) +
+                    " tiles of level mode " + std::to_string(int(td.mode)) +
+                    "; a tiled map has square ONE_LEVEL tiles of 16 to 4096, a power of two");
+    if (k == 0) out.tileSize = int(td.xSize);
+    if (int(td.xSize) != out.tileSize) throw bad(level, "has another tile size than level 0");
+    const auto* levelAttr = attr<Imf::IntAttribute>(h, kAttrLevel);
+    if (!levelAttr || levelAttr->value() != level)
+      throw bad(level, "has no " + std::string(kAttrLevel) + " = " + std::to_string(level));
+    const MapHeader hk = k == 0 ? out : parseHeader(path, h);
+    if (!(hk.layout == layouts[k]))
+      throw bad(level, "is " + std::to_string(hk.width) + " x " + std::to_string(hk.height) +
+                           ", not the " + std::to_string(layouts[k].width()) + " x " +
+                           std::to_string(layouts[k].height()) + " of its layout");
+    if (hk.meta.pixelType != out.meta.pixelType)
+      throw bad(level, "has another pixel type than level 0");
+    const TileLevel grid = tileLevel(layouts[k], out.tileSize);
+    tiles += std::int64_t(grid.tilesX) * grid.tilesY;
+  }
+  // Every tile has an 8-byte offset in the file: a header claiming more tiles than that is
+  // refused before OpenEXR allocates its offset tables.
+  if (tiles * 8 > fileSize(path))
+    throw MapError(path + ": corrupt tiled OCC map (" + std::to_string(tiles) +
+                   " tiles in a file of " + std::to_string(fileSize(path)) + " bytes)");
+  out.tiled = true;
+  out.levels = int(parts.size());
 }
 
 // Temporary files being written, for removal when SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT
@@ -300,18 +346,45 @@ class PendingFile {
 
 }  // namespace
 
+namespace detail {
+
+void initExrThreads() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+  });
+}
+
+std::string what(const std::exception& e) {
+  std::string s = e.what();
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+}  // namespace detail
+
 MapHeader readMapHeader(const std::string& path) {
   checkHeaderBytes(path);
   try {
     Imf::StdIFStream is(path.c_str());
     char b[8];
     is.read(b, 8);
-    int version = int(std::uint32_t(std::uint8_t(b[4])) | std::uint32_t(std::uint8_t(b[5])) << 8 |
-                      std::uint32_t(std::uint8_t(b[6])) << 16 | std::uint32_t(std::uint8_t(b[7])) << 24);
+    int version = int(littleEndian32(b + 4));
     if (Imf::isNonImage(version)) throw MapError(path + ": a deep OpenEXR file, not an image");
-    Imf::Header h;
-    h.readFrom(is, version);
-    return parseHeader(path, h);
+    std::vector<Imf::Header> parts;
+    do {
+      Imf::Header h;
+      h.readFrom(is, version);
+      if (h.readsNothing()) break;
+      parts.push_back(std::move(h));
+    } while (Imf::isMultiPart(version));
+    if (parts.empty()) throw MapError(path + ": corrupt OpenEXR header (no parts)");
+    MapHeader out = parseHeader(path, parts[0]);
+    // A map of one level is a single-part tiled file (OpenEXR writes one part so), whose header
+    // need not name its type.
+    if (Imf::isTiled(version) && !parts[0].hasType()) parts[0].setType(Imf::TILEDIMAGE);
+    if (Imf::isMultiPart(version) || Imf::isTiled(version)) parseLevelTable(path, parts, out);
+    return out;
   } catch (const MapError&) {
     throw;
   } catch (const std::exception& e) {
@@ -327,8 +400,8 @@ bool isOccMapFile(const std::string& path) {
   }
 }
 
-// Rows per readPixels / writePixels call when progress is reported: several of the files' line
-// blocks (16 for ZIP, 32 for PIZ), so that OpenEXR's threads still have blocks to share.
+// Rows per readPixels call when progress is reported: several of the files' line blocks (16 for
+// ZIP, 32 for PIZ), so that OpenEXR's threads still have blocks to share.
 constexpr int kProgressRows = 256;
 
 EnvMap readMap(const std::string& path, std::int64_t maxBytes, const ProgressFn& progress) {
@@ -337,6 +410,11 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes, const ProgressFn&
     throw MapError(path + ": " + std::to_string(header.width) + " x " + std::to_string(header.height) +
                    " texels need " + std::to_string(header.bytesInMemory >> 20) +
                    " MiB, more than the budget of " + std::to_string(maxBytes >> 20) + " MiB");
+  if (header.tiled) {
+    EnvMap map = readLevel(*openTileSource(path), 0, progress);
+    map.meta = header.meta;
+    return map;
+  }
   initExrThreads();
   EnvMap map;
   map.layout = header.layout;
@@ -424,65 +502,6 @@ void writeFileAtomically(const std::string& path,
     fs::remove(tmp, ec2);
     throw MapError(path + ": cannot rename the written file into place: " + ec.message());
   }
-}
-
-void writeMap(const EnvMap& map, const std::string& path, const ProgressFn& progress) {
-  const int w = map.width(), h = map.height();
-  if (w <= 0 || h <= 0) throw MapError(path + ": cannot write a zero-size map");
-  if (map.rgb.size() != std::size_t(w) * h * 3)
-    throw MapError(path + ": map image holds " + std::to_string(map.rgb.size()) +
-                   " floats, its layout needs " + std::to_string(std::size_t(w) * h * 3));
-  initExrThreads();
-  const bool half = map.meta.pixelType == PixelType::Half;
-  Imf::Header header(w, h);
-  header.compression() = Imf::PIZ_COMPRESSION;
-  const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
-  for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(type));
-  header.insert(kAttrLayout, Imf::StringAttribute(std::string(map.layout.name())));
-  header.insert(kAttrDelta, Imf::DoubleAttribute(map.layout.delta()));
-  header.insert(kAttrGuard, Imf::IntAttribute(map.layout.guard()));
-  header.insert(kAttrVersion, Imf::IntAttribute(kMapFormatVersion));
-  header.insert(kAttrSource, Imf::StringAttribute(map.meta.source));
-  header.insert(kAttrCreatedBy, Imf::StringAttribute(map.meta.createdBy));
-
-  std::vector<Imath::half> halves;
-  if (half) {
-    // Clamped to half's range: the float -> half conversion would make Inf of a bright sun
-    // (chooseMapPixelType picks float for such maps unless the user forces half).
-    // From every core: 130 M values of an 8192-wide map took 0.6 s in one thread.
-    halves.resize(map.rgb.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, map.rgb.size(), std::size_t(1) << 16),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t k = r.begin(); k != r.end(); ++k)
-                          halves[k] = Imath::half(std::clamp(map.rgb[k], -65504.0f, 65504.0f));
-                      });
-  }
-  writeFileAtomically(path, [&](const std::string& tmp) {
-    try {
-      Imf::OutputFile file(tmp.c_str(), header, Imf::globalThreadCount());
-      Imf::FrameBuffer fb;
-      const char* names[3] = {"R", "G", "B"};
-      for (int c = 0; c < 3; ++c) {
-        if (half) {
-          fb.insert(names[c], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.data() + c),
-                                         3 * sizeof(Imath::half), 3 * sizeof(Imath::half) * w));
-        } else {
-          fb.insert(names[c],
-                    Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(map.rgb.data() + c)),
-                               3 * sizeof(float), 3 * sizeof(float) * w));
-        }
-      }
-      file.setFrameBuffer(fb);
-      for (int done = 0; done < h;) {
-        const int n = std::min(kProgressRows, h - done);
-        file.writePixels(n);
-        done += n;
-        if (progress) progress(double(done) / double(h));
-      }
-    } catch (const std::exception& e) {
-      throw MapError(path + ": cannot write: " + what(e));
-    }
-  });
 }
 
 }  // namespace occ

@@ -1,6 +1,9 @@
 // `occ convert` and `occ info` end to end: bad inputs (one line naming the file, exit 1, no
-// output file), image formats, partial panoramas, quiet when stderr is not a terminal.
+// output file), image formats, partial panoramas, quiet when stderr is not a terminal, tiled
+// maps and their bad files, a 4096-wide panorama.
 #include "engine/maps/convert.hpp"
+#include "engine/maps/levels.hpp"
+#include "engine/maps/tiled_map.hpp"
 #include "tests/maps/maps_test_util.hpp"
 
 #include <OpenImageIO/imageio.h>
@@ -157,6 +160,108 @@ TEST(CliBenchConvert, TimesEveryLayoutAndWritesEveryRun) {
 
 TEST(CliConvert, UsageErrorsExitTwo) {
   EXPECT_EQ(occ("convert a.exr b.exr --delta 0.01 --width 100").status, 2);
+  EXPECT_EQ(occ("convert a.exr b.exr --tile 48").status, 2);
+  EXPECT_EQ(occ("convert a.exr b.exr --tile 8192").status, 2);
+  EXPECT_EQ(occ("convert a.exr b.exr --memory 100 --max-memory 1").status, 2);
+  EXPECT_EQ(occ("info a.exr --memory 0").status, 2);
+}
+
+// The budget: each whole image convert holds must fit --memory (MiB), or --max-memory (GiB).
+TEST(CliConvert, MemoryBudget) {
+  const std::string in = test::tmpPath("pano.exr"), out = test::tmpPath("out.exr");
+  writeImage(in, 512, 256, 3, OIIO::TypeDesc::FLOAT,
+             gradient(512, 256, 3, 1.0f));  // 1.5 MiB as float
+  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 1"), in, out,
+                "more than the budget of 1 MiB");
+  expectFailure(occ("convert " + q(in) + " " + q(out) + " --max-memory 0.001"), in, out, "budget");
+  EXPECT_EQ(occ("convert " + q(in) + " " + q(out) + " --memory 2").status,
+            1);  // the 520 x 342 output: 2.04 MiB
+  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --memory 3");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(occ("info " + q(out) + " --memory 3").status, 0);
+}
+
+// A tiled map end to end: --tile, what info prints of it, and the bad tiled files (truncated,
+// header-only) that info and convert refuse with one line naming the file, writing nothing.
+TEST(CliConvert, TiledMapsAndTheirBadFiles) {
+  const std::string in = test::tmpPath("pano.exr"), out = test::tmpPath("oct.exr");
+  writeImage(in, 256, 128, 3, OIIO::TypeDesc::FLOAT, gradient(256, 128, 3, 2.0f));
+  const CmdResult r = occ("convert " + q(in) + " " + q(out) + " --layout octahedral --tile 32");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const MapHeader h = readMapHeader(out);
+  const std::vector<Layout> levels = levelLayouts(h.layout);
+  ASSERT_EQ(levels.size(), 4u);  // delta 2 pi / 256 = 0.0245, 0.049, 0.098, 0.196
+  EXPECT_TRUE(h.tiled);
+  EXPECT_EQ(h.tileSize, 32);
+  EXPECT_EQ(h.levels, 4);
+  EXPECT_NE(r.out.find("guard 4, 4 levels in 32 x 32 tiles"), std::string::npos) << r.out;
+  const CmdResult info = occ("info " + q(out));
+  ASSERT_EQ(info.status, 0) << info.err;
+  std::string sizes;
+  for (const Layout& l : levels)
+    sizes += (sizes.empty() ? " " : ", ") + std::to_string(l.width()) + " x " +
+             std::to_string(l.height());
+  EXPECT_NE(info.out.find("  tiled        32 x 32 tiles, 4 levels:" + sizes + "\n"),
+            std::string::npos)
+      << info.out;
+  EXPECT_NE(
+      info.out.find("  statistics   from level 0 (" + std::to_string(levels[0].width()) + " x "),
+      std::string::npos)
+      << info.out;
+  const CmdResult json = occ("info --json " + q(out));
+  ASSERT_EQ(json.status, 0) << json.err;
+  EXPECT_NE(json.out.find("\"tiled\": true, \"tile_size\": 32, \"levels\": [{\"width\": " +
+                          std::to_string(levels[0].width())),
+            std::string::npos)
+      << json.out;
+  EXPECT_NE(json.out.find("\"stats_level\": 0"), std::string::npos) << json.out;
+
+  const std::string bytes = test::readBytes(out);
+  const std::size_t tables = std::size_t(test::tablesStart(out));
+  const std::string cut = test::tmpPath("cut.exr"), headers = test::tmpPath("header-only.exr");
+  test::writeBytes(cut, bytes.substr(0, bytes.size() * 3 / 4));
+  test::writeBytes(headers, bytes.substr(0, tables) + std::string(4096, '\0'));
+  const std::string again = test::tmpPath("again.exr");
+  for (const std::string& bad : {cut, headers}) {
+    SCOPED_TRACE(bad);
+    expectFailure(occ("info " + q(bad)), bad, "", "truncated");
+    expectFailure(occ("info --json " + q(bad)), bad, "", "truncated");
+    expectFailure(occ("convert " + q(bad) + " " + q(again)), bad, again, "truncated");
+  }
+}
+
+// A 4096-wide panorama (the 16384-wide one is tools/bench_real_size.sh's): its cross map opens
+// through tiles and `occ info` takes its statistics from level 1 (at most 4 M texels), whose mean
+// is level 0's to 0.1 %.
+TEST(CliConvert, A4096WidePanoramaConvertsAndInfoAnswersFromACoarseLevel) {
+  const std::string in = test::tmpPath("pano4k.exr"), out = test::tmpPath("cross4k.exr");
+  const int W = 4096, H = 2048;
+  std::vector<float> px(std::size_t(W) * H * 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c)
+        px[(std::size_t(y) * W + x) * 3 + c] =
+            1.0f + 0.5f * std::sin(0.01f * float(x + 2 * c)) * std::cos(0.013f * float(y));
+  writeImage(in, W, H, 3, OIIO::TypeDesc::HALF, px);
+  const CmdResult r = occ("convert " + q(in) + " " + q(out));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const MapHeader h = readMapHeader(out);
+  EXPECT_EQ(h.width, 4104);
+  EXPECT_EQ(h.height, 2 * (1304 + 8));
+  EXPECT_EQ(h.tileSize, kDefaultTileSize);
+  const CmdResult info = occ("info --json " + q(out));
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("\"stats_level\": 1, \"stats_texels\": " +
+                          std::to_string(2056 * 2 * (652 + 8))),
+            std::string::npos)
+      << info.out;
+  const std::size_t at = info.out.find("\"mean\": ");
+  ASSERT_NE(at, std::string::npos);
+  const double mean1 = std::stod(info.out.substr(at + 8));
+  const MapStats s0 = mapStats(readMap(out));
+  EXPECT_NEAR(mean1, s0.meanLuminance, 1e-3 * s0.meanLuminance);
+  const auto src = openTileSource(out, 1);  // no budget needed to open
+  EXPECT_EQ(src->levels().size(), levelLayouts(h.layout).size());
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // OCC map files: round trips of every layout, attributes, plain EXR input, memory budget,
-// truncated and corrupt files, atomic writes.
+// truncated and corrupt files, atomic writes (the tiled side: tiled_map_test.cpp).
 #include "engine/maps/map_file.hpp"
 #include "tests/maps/maps_test_util.hpp"
 
@@ -16,15 +16,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-void writeBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
 using test::expectMapError;
+using test::readBytes;
+using test::writeBytes;
 
 TEST(MapFile, EveryLayoutRoundTripsInFloatExactly) {
   for (LayoutKind k : kAllLayouts) {
@@ -35,15 +29,19 @@ TEST(MapFile, EveryLayoutRoundTripsInFloatExactly) {
     m.meta.createdBy = "occ test";
     const std::string path = test::tmpPath(std::string(layoutName(k)) + ".exr");
     writeMap(m, path);
+    // Every map file has the guard band of rendering (latlong's too: its file is not 2:1).
+    const EnvMap want = k == LayoutKind::LatLong ? withGuard(m, kRenderGuard) : m;
+    EXPECT_EQ(m.layout.guard(), k == LayoutKind::LatLong ? 0 : kRenderGuard);
     const MapHeader h = readMapHeader(path);
     EXPECT_TRUE(h.isOccMap);
-    EXPECT_EQ(h.layout, m.layout);
+    EXPECT_TRUE(h.tiled);
+    EXPECT_EQ(h.layout, want.layout);
     EXPECT_DOUBLE_EQ(h.layout.delta(), 0.05);
     EXPECT_EQ(h.meta.pixelType, PixelType::Float);
-    EXPECT_EQ(h.bytesInMemory, m.layout.texelCount() * 12);
+    EXPECT_EQ(h.bytesInMemory, want.layout.texelCount() * 12);
     const EnvMap r = readMap(path);
-    EXPECT_EQ(r.layout, m.layout) << layoutName(k);
-    EXPECT_EQ(r.rgb, m.rgb) << layoutName(k);
+    EXPECT_EQ(r.layout, want.layout) << layoutName(k);
+    EXPECT_EQ(r.rgb, want.rgb) << layoutName(k);
     EXPECT_EQ(r.meta.source, m.meta.source);
     EXPECT_EQ(r.meta.createdBy, "occ test");
     EXPECT_EQ(r.meta.formatVersion, kMapFormatVersion);

@@ -4,11 +4,15 @@
 
 #include "engine/maps/convert.hpp"
 
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfStdIO.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <unistd.h>
@@ -26,6 +30,30 @@ inline std::string tmpPath(const std::string& name) {
                                std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
+}
+
+inline std::string readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+inline void writeBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// Where an OpenEXR file's chunk offset tables start: after its header list.
+inline std::int64_t tablesStart(const std::string& path) {
+  Imf::StdIFStream is(path.c_str());
+  char b[8];
+  is.read(b, 8);
+  std::int32_t version;
+  std::memcpy(&version, b + 4, 4);
+  const bool multipart = (version & 0x1000) != 0;  // else one header, no empty one after it
+  for (bool more = true; more;) {
+    Imf::Header h;
+    h.readFrom(is, version);
+    more = multipart && !h.readsNothing();
+  }
+  return std::int64_t(is.tellg());
 }
 
 // Every texel of a map (guard band and redundant region too) set to f of its direction.

@@ -210,10 +210,10 @@ TEST(MapFiles, ASmallBudgetRefusesAnOrdinaryMap) {
   const fs::path dir = scratchDir("map_budget");
   EnvMap m = EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, 1024, 0));  // 1024 x 512
   const std::string path = (dir / "m.exr").string();
-  writeMap(m, path);
+  writeMap(m, path);  // with the guard band of every map file: 1032 x 520
   EXPECT_EQ(readOutcome(path, std::int64_t(4) << 20),
-            path + ": 1024 x 512 texels need 6 MiB, more than the budget of 4 MiB");
-  EXPECT_EQ(readOutcome(path, std::int64_t(6) << 20), "");
+            path + ": 1032 x 520 texels need 6 MiB, more than the budget of 4 MiB");
+  EXPECT_EQ(readOutcome(path, std::int64_t(7) << 20), "");
 }
 
 TEST(MapFiles, ARandomFileAndADirectoryAreErrorsNamingThem) {
