@@ -136,8 +136,8 @@ int run(const Args& a) {
               occ::kTwoPi / l.delta());
   std::printf("  pixel type   %s\n", type);
   if (header.tiled) {
-    std::printf("  tiled        %d x %d tiles, %d levels:", header.tileSize, header.tileSize,
-                header.levels);
+    std::printf("  tiled        %d x %d tiles, %d level%s:", header.tileSize, header.tileSize,
+                header.levels, header.levels == 1 ? "" : "s");
     for (std::size_t k = 0; k < levels.size(); ++k)
       std::printf("%s %d x %d", k ? "," : "", levels[k].width(), levels[k].height());
     std::printf("\n");
