@@ -5,15 +5,25 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <immintrin.h>
 
 namespace occ {
 
 std::string_view toneMapName(ToneMap t) {
   switch (t) {
-    case ToneMap::Clamp: return "clamp";
-    case ToneMap::Reinhard: return "reinhard";
-    case ToneMap::Filmic: return "filmic";
+    case ToneMap::Clamp:
+      return "clamp";
+    case ToneMap::Reinhard:
+      return "reinhard";
+    case ToneMap::Filmic:
+      return "filmic";
   }
   return "filmic";
 }
@@ -62,13 +72,63 @@ const std::array<std::uint8_t, kLutSize>& srgbLut() {
   return lut;
 }
 
+// The tone curve of toneMapValue without its branches, four values at a time (SSE, the x86-64
+// baseline): NaN and negatives give 0 (maxps returns its second operand, 0, for a NaN); clamp
+// bounds x at 1; Reinhard bounds x at FLT_MAX (where x / (1 + x) rounds to 1, as for Inf);
+// filmic bounds x at 1e6 (every x above 7.25 gives more than 1 before the clamp). The same value
+// as toneMapValue for every float (tests/render/tonemap_test.cpp checks it on a million bit
+// patterns spread over all floats), then the table index as toneMapLoop computed it.
+template <ToneMap T>
+inline __m128i toneIndex4(const float* in, __m128 scale) {
+  const __m128 one = _mm_set1_ps(1.0f);
+  __m128 x = _mm_max_ps(_mm_mul_ps(_mm_loadu_ps(in), scale), _mm_setzero_ps());
+  __m128 y;
+  if constexpr (T == ToneMap::Clamp) {
+    y = _mm_min_ps(x, one);
+  } else if constexpr (T == ToneMap::Reinhard) {
+    x = _mm_min_ps(x, _mm_set1_ps(std::numeric_limits<float>::max()));
+    y = _mm_div_ps(x, _mm_add_ps(one, x));
+  } else {
+    x = _mm_min_ps(x, _mm_set1_ps(1e6f));
+    const __m128 num =
+        _mm_mul_ps(x, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(2.51f), x), _mm_set1_ps(0.03f)));
+    const __m128 den =
+        _mm_add_ps(_mm_mul_ps(x, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(2.43f), x), _mm_set1_ps(0.59f))),
+                   _mm_set1_ps(0.14f));
+    y = _mm_min_ps(_mm_div_ps(num, den), one);
+  }
+  return _mm_cvttps_epi32(
+      _mm_add_ps(_mm_mul_ps(y, _mm_set1_ps(float(kLutSize - 1))), _mm_set1_ps(0.5f)));
+}
+
+// Blocks of kBlock values: the curve and the table index four at a time, then the look-ups.
+// Large frames over parallel ranges of blocks (a 1280 x 800 frame is 3 million values).
+constexpr std::size_t kBlock = 256;
 template <ToneMap T>
 void toneMapLoop(const float* in, std::size_t n, float scale, std::uint8_t* out) {
   const auto& lut = srgbLut();
-  for (std::size_t k = 0; k < n; ++k) {
-    const float y = toneMapValue(in[k] * scale, T);
-    out[k] = lut[std::size_t(y * float(kLutSize - 1) + 0.5f)];
+  const __m128 vscale = _mm_set1_ps(scale);
+  auto range = [&](std::size_t from, std::size_t to) {
+    alignas(16) std::int32_t idx[kBlock];
+    for (std::size_t b = from; b < to; b += kBlock) {
+      const std::size_t m = std::min(kBlock, to - b);
+      std::size_t k = 0;
+      for (; k + 4 <= m; k += 4)
+        _mm_store_si128(reinterpret_cast<__m128i*>(idx + k), toneIndex4<T>(in + b + k, vscale));
+      for (; k < m; ++k)
+        idx[k] = std::int32_t(toneMapValue(in[b + k] * scale, T) * float(kLutSize - 1) + 0.5f);
+      for (k = 0; k < m; ++k) out[b + k] = lut[std::size_t(idx[k])];
+    }
+  };
+  constexpr std::size_t kGrain = kBlock * 256;
+  if (n <= kGrain) {
+    range(0, n);
+    return;
   }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (n + kGrain - 1) / kGrain, 1),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      range(r.begin() * kGrain, std::min(n, r.end() * kGrain));
+                    });
 }
 
 void checkFrame(const Frame& f, const std::string& path) {
@@ -85,11 +145,15 @@ void toneMapToSrgb8(const Frame& frame, double exposureEv, ToneMap toneMap,
   if (n == 0 || frame.rgb.size() < n) return;
   const float scale = float(std::exp2(exposureEv));
   switch (toneMap) {
-    case ToneMap::Clamp: toneMapLoop<ToneMap::Clamp>(frame.rgb.data(), n, scale, rgb8.data()); break;
+    case ToneMap::Clamp:
+      toneMapLoop<ToneMap::Clamp>(frame.rgb.data(), n, scale, rgb8.data());
+      break;
     case ToneMap::Reinhard:
       toneMapLoop<ToneMap::Reinhard>(frame.rgb.data(), n, scale, rgb8.data());
       break;
-    case ToneMap::Filmic: toneMapLoop<ToneMap::Filmic>(frame.rgb.data(), n, scale, rgb8.data()); break;
+    case ToneMap::Filmic:
+      toneMapLoop<ToneMap::Filmic>(frame.rgb.data(), n, scale, rgb8.data());
+      break;
   }
 }
 

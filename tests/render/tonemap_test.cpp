@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 namespace occ {
@@ -83,6 +84,43 @@ TEST(ToneMap, SrgbEncoding) {
     toneMapToSrgb8(g, 0.0, ToneMap::Clamp, out);
     ASSERT_NEAR(out[0], 255.0 * srgbEncode(v), 0.5 + 1e-9) << v;
   }
+}
+
+// The vectorised, parallel loop of toneMapToSrgb8 against toneMapValue and srgbEncode one value at
+// a time: bit patterns spread over every float (NaNs, Infs, denormals, negatives included) at
+// EV -8, 0 and +8, in a frame large enough to take the parallel path.
+TEST(ToneMap, TheFrameLoopIsTheCurveValueByValue) {
+  Frame f;
+  f.width = 1 << 10;
+  std::vector<float> v;
+  for (std::uint64_t bits = 0; bits < (std::uint64_t(1) << 32); bits += 4093) {
+    const std::uint32_t b = std::uint32_t(bits);
+    float x;
+    std::memcpy(&x, &b, sizeof x);
+    v.push_back(x);
+  }
+  for (float x : {0.0f, -0.0f, 1e-6f, 1e6f, 7.25f, 1e30f, INFINITY, -INFINITY, NAN, 65504.0f})
+    v.push_back(x);
+  v.resize((v.size() + 3 * f.width - 1) / (3 * f.width) * 3 * f.width, 0.5f);
+  f.height = int(v.size() / (3 * f.width));
+  f.rgb = v;
+  ASSERT_GT(f.rgb.size(), 1000000u);
+  std::vector<std::uint8_t> out;
+  for (ToneMap t : {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Filmic})
+    for (double ev : {-8.0, 0.0, 8.0}) {
+      toneMapToSrgb8(f, ev, t, out);
+      const float scale = float(std::exp2(ev));
+      int bad = 0;
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        const float y = toneMapValue(v[k] * scale, t);
+        const int q = int(y * 65535.0f + 0.5f);
+        const int want = int(std::lround(255.0 * srgbEncode(q / 65535.0)));
+        if (out[k] != want && bad++ < 5)
+          ADD_FAILURE() << toneMapName(t) << " EV " << ev << ": " << v[k] << " gave "
+                        << int(out[k]) << ", expected " << want;
+      }
+      EXPECT_EQ(bad, 0) << toneMapName(t) << " EV " << ev;
+    }
 }
 
 Frame testFrame() {
