@@ -56,21 +56,22 @@ double srgbEncode(double c) {
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
 }
 
-namespace {
-
-// sRGB encoding of a tone-mapped value in [0, 1] quantised to 16 bits: the steepest part of the
-// curve (slope 12.92 near 0) moves at most 12.92 * 255 / 65535 = 0.05 of an 8-bit step between
-// neighbouring entries, so the table is exact to the nearest 8-bit value but for rare ties.
-constexpr int kLutSize = 65536;
-const std::array<std::uint8_t, kLutSize>& srgbLut() {
+// The steepest part of the curve (slope 12.92 near 0) moves at most 12.92 * 255 / 65535 = 0.05 of
+// an 8-bit step between neighbouring entries, so the table is exact to the nearest 8-bit value
+// but for rare ties.
+const std::array<std::uint8_t, kSrgb8TableSize>& srgb8Table() {
   static const auto lut = [] {
-    std::array<std::uint8_t, kLutSize> t{};
-    for (int i = 0; i < kLutSize; ++i)
-      t[i] = std::uint8_t(std::lround(255.0 * srgbEncode(double(i) / (kLutSize - 1))));
+    std::array<std::uint8_t, kSrgb8TableSize> t{};
+    for (int i = 0; i < kSrgb8TableSize; ++i)
+      t[i] = std::uint8_t(std::lround(255.0 * srgbEncode(double(i) / (kSrgb8TableSize - 1))));
     return t;
   }();
   return lut;
 }
+
+namespace {
+
+constexpr int kLutSize = kSrgb8TableSize;
 
 // The tone curve of toneMapValue without its branches, four values at a time (SSE, the x86-64
 // baseline): NaN and negatives give 0 (maxps returns its second operand, 0, for a NaN); clamp
@@ -106,7 +107,7 @@ inline __m128i toneIndex4(const float* in, __m128 scale) {
 constexpr std::size_t kBlock = 256;
 template <ToneMap T>
 void toneMapLoop(const float* in, std::size_t n, float scale, std::uint8_t* out) {
-  const auto& lut = srgbLut();
+  const auto& lut = srgb8Table();
   const __m128 vscale = _mm_set1_ps(scale);
   auto range = [&](std::size_t from, std::size_t to) {
     alignas(16) std::int32_t idx[kBlock];

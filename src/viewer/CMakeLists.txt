@@ -3,7 +3,8 @@
 #                     tested without a display (tests/viewer).
 #   occ_viewer        the window (viewer.hpp): GLFW lifetime and loop (window.cpp), the GL frame
 #                     (gl_frame.cpp), the Dear ImGui HUD (hud.cpp), the at-rest cast
-#                     (rest_job.cpp), --bench (bench.cpp).
+#                     (rest_job.cpp), --bench (bench.cpp), the tone-mapping display pass and the
+#                     GPU renderer (gpu_*.cpp).
 # cmd_view.cpp is compiled into occ itself: its static registration would be dropped from a
 # static library that nothing references.
 find_package(glfw3 3.3 CONFIG REQUIRED)
@@ -16,7 +17,8 @@ target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_viewer_input PUBLIC occ_tour PRIVATE occ_io)
 
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
-add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp)
+add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp
+            gpu_gl.cpp gpu_display.cpp gpu_renderer.cpp gpu_occ_shader.cpp gpu_frame.cpp)
 target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play
                       PRIVATE occ_io glfw OpenGL::GL PkgConfig::IMGUI TBB::tbb ${CMAKE_DL_LIBS})
 

@@ -56,6 +56,17 @@ void Viewer::bench() {
     toneMs.push_back(lastToneMs_);
     toneOnlyMs.push_back(lastToneOnlyMs_);
   }
+  // Presenting an unchanged frame: the display pass (tone map), the HUD and the swap, no cast
+  // and no upload. A moving frame costs about this plus the cast (plus the upload on the CPU
+  // path).
+  std::vector<double> presentMs;
+  for (int i = 0; i < 20; ++i) {
+    const double t0 = now();
+    draw();
+    glfwSwapBuffers(window_);
+    glFinish();
+    presentMs.push_back((now() - t0) * 1e3);
+  }
   // Let go held still (no fling), five times over.
   double x = cx + 240.0;
   input_.mouseButton(false, x, cy, now() + 1.0);
@@ -74,9 +85,9 @@ void Viewer::bench() {
       contendedMs.push_back((now() - te) * 1e3);
       input_.mouseButton(false, x, cy, now() + 1.0);
     }
-    // Now wait the rest frame out.
-    const long before = input_.restRenders();
-    while (input_.restRenders() == before) {
+    // Now wait the rest frame out (the GPU renderer and a view the rest job cannot take cast it
+    // in line: then it is already done; the contended input's job is dropped, not counted).
+    while (input_.restRenders() == r0) {
       show();
       idle();
     }
@@ -95,21 +106,24 @@ void Viewer::bench() {
   const auto maxOf = [](const std::vector<double>& v) {
     return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   };
+  // Two decimals throughout; the tone map runs in the display pass (moving_present), so
+  // moving_tonemap_ms is the CPU's share, 0 unless the tone-map shader is missing.
   std::printf(
-      "{\"width\": %d, \"height\": %d, \"moving_quality\": \"%s\", \"rest_quality\": \"%s\", "
-      "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.1f, \"moving_cast_ms_median\": %.1f, "
-      "\"moving_tonemap_upload_ms_median\": %.1f, \"moving_tonemap_ms_median\": %.1f, "
-      "\"moving_latency_ms_median\": "
-      "%.1f, \"moving_latency_ms_max\": %.1f, \"rest_cast_ms_median\": %.1f, "
-      "\"rest_quality_fps\": %.2f, \"latency_from_rest_ms_median\": %.1f, "
-      "\"latency_during_rest_cast_ms_median\": %.1f, \"latency_during_rest_cast_ms_max\": %.1f, "
-      "\"seconds\": %.1f}\n",
-      W, H, qualityName(input_.quality().moving).c_str(),
-      qualityName(input_.quality().rest).c_str(), 1e3 / mean(m.movingFrameMs),
-      median(m.movingFrameMs), median(castMs), median(toneMs), median(toneOnlyMs),
-      median(m.movingLatencyMs), maxOf(m.movingLatencyMs), median(m.restRenderMs),
-      1e3 / median(m.restRenderMs), median(m.restLatencyMs), median(contendedMs),
-      maxOf(contendedMs), now() - t00);
+      "{\"renderer\": \"%s\", \"gl_renderer\": \"%s\", \"width\": %d, \"height\": %d, "
+      "\"moving_quality\": \"%s\", \"rest_quality\": \"%s\", "
+      "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.2f, \"moving_cast_ms_median\": %.2f, "
+      "\"moving_tonemap_upload_ms_median\": %.2f, \"moving_tonemap_ms_median\": %.2f, "
+      "\"moving_present_ms_median\": %.2f, \"moving_latency_ms_median\": %.2f, "
+      "\"moving_latency_ms_max\": %.2f, \"rest_cast_ms_median\": %.2f, "
+      "\"rest_quality_fps\": %.2f, \"latency_from_rest_ms_median\": %.2f, "
+      "\"latency_during_rest_cast_ms_median\": %.2f, \"latency_during_rest_cast_ms_max\": %.2f, "
+      "\"seconds\": %.2f}\n",
+      gpu_ ? "gpu" : "cpu", rendererName().c_str(), W, H,
+      qualityName(input_.quality().moving).c_str(), qualityName(input_.quality().rest).c_str(),
+      1e3 / mean(m.movingFrameMs), median(m.movingFrameMs), median(castMs), median(toneMs),
+      median(toneOnlyMs), median(presentMs), median(m.movingLatencyMs), maxOf(m.movingLatencyMs),
+      median(m.restRenderMs), 1e3 / median(m.restRenderMs), median(m.restLatencyMs),
+      median(contendedMs), maxOf(contendedMs), now() - t00);
   std::fflush(stdout);
 }
 

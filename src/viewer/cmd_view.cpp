@@ -16,6 +16,8 @@ namespace {
 
 struct Args {
   std::string input, node, size = "1280x800", script, screenshot, quality = "accurate", out;
+  std::string renderer = "auto";
+  int gpuMemoryMib = 1024;
   bool sizeGiven = false, qualityGiven = false;
   int frames = 0;
   double exposure = 0.0;
@@ -35,6 +37,8 @@ int run(const Args& a) {
   o.live = !a.noLive;
   o.exposureEv = a.exposure;
   o.bench = a.bench;
+  o.renderer = a.renderer;
+  o.gpuMemoryBytes = std::int64_t(a.gpuMemoryMib) << 20;
 
   std::string input = a.input;
   occ::ScriptLoad script;
@@ -118,6 +122,16 @@ occ::cli::Register reg{
        app.add_flag("--bench", a->bench,
                     "Measure fps and input-to-frame latency (synthetic drags through the input "
                     "code path), print one JSON line and quit");
+       app.add_option("--renderer", a->renderer,
+                      "Who draws the panorama: cpu (the ray caster), gpu (a fragment shader on "
+                      "the map's textures) or auto (gpu on a hardware OpenGL renderer, cpu on a "
+                      "software one such as llvmpipe)")
+           ->capture_default_str()
+           ->check(CLI::IsMember({"auto", "cpu", "gpu"}));
+       app.add_option("--gpu-memory", a->gpuMemoryMib,
+                      "MiB of map textures the GPU renderer may hold (beyond: the CPU path)")
+           ->capture_default_str()
+           ->check(CLI::Range(16, 1 << 20));
        return [a, size, quality] {
          a->sizeGiven = size->count() > 0;
          a->qualityGiven = quality->count() > 0;

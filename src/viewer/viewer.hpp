@@ -9,6 +9,8 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/node_cache.hpp"
 #include "engine/tour/session.hpp"
+#include "src/viewer/gpu_display.hpp"
+#include "src/viewer/gpu_renderer.hpp"
 #include "src/viewer/input.hpp"
 #include "src/viewer/minimap.hpp"
 #include "src/viewer/window.hpp"
@@ -79,9 +81,16 @@ class Viewer {
   void draw();
   void readBack(std::vector<std::uint8_t>& rgb, int& w, int& h);
   void screenshot(const std::string& path);
-  void toneMapBands(const Frame& f, double ev, ToneMap tm, std::vector<std::uint8_t>& out);
-  std::vector<Frame> bandFrames_;
-  std::vector<std::vector<std::uint8_t>> bandRgb8_;
+  // The renderers (gpu_frame.cpp): the tone-mapping display pass for both, the GPU renderer
+  // when it is in use, the one line the HUD shows about them.
+  void initRenderer();
+  bool castGpu(const FramePlan& plan, bool& mapMissing);  // false: cast on the CPU instead
+  void dropGpu(const std::string& why);
+  void drawRendererNote();
+  std::unique_ptr<GpuDisplay> display_;
+  std::unique_ptr<GpuRenderer> gpu_;
+  bool shownGpu_ = false;  // the frame on screen is the GPU renderer's
+  std::string rendererNote_;
   // The HUD (hud.cpp).
   void drawHud();
   void drawHotspots();

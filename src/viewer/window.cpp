@@ -226,16 +226,19 @@ void Viewer::frame(double dt) {
   }
   collectRestJob();
   const FramePlan plan = input_.plan();
-  const bool inBackground =
-      plan.render && plan.atRest && opt_.frames == 0 && (rest_.active || startRestJob(plan));
+  // The GPU renderer draws the rest frame in line: no background job.
+  const bool inBackground = !gpu_ && plan.render && plan.atRest && opt_.frames == 0 &&
+                            (rest_.active || startRestJob(plan));
   if (plan.render && !inBackground) {
     const double t0 = now();
-    const SessionRenderInfo info = session_.render(plan.options, frame_);
+    bool mapMissing = false;
+    shownGpu_ = gpu_ && castGpu(plan, mapMissing);
+    if (!shownGpu_) mapMissing = session_.render(plan.options, frame_).mapMissing;
     lastRenderMs_ = (now() - t0) * 1e3;
     lastAtRest_ = plan.atRest;
     ++casts_;
-    input_.rendered(plan, !info.mapMissing);
-    frameDirty_ = true;
+    input_.rendered(plan, !mapMissing);
+    frameDirty_ = !shownGpu_;
   }
   upload();
   draw();

@@ -9,6 +9,7 @@
 #include "engine/tour/session.hpp"
 #include "engine/tour/tour.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -41,6 +42,10 @@ struct ViewerOptions {
   // Measure fps and input-to-frame latency with synthetic drags through the input code path,
   // then print one JSON line and quit.
   bool bench = false;
+  // Who draws the panorama: "cpu" (the ray caster), "gpu" (the shader of gpu_renderer.hpp) or
+  // "auto" (the GPU on a hardware OpenGL renderer, the CPU on a software one such as llvmpipe).
+  std::string renderer = "auto";
+  std::int64_t gpuMemoryBytes = std::int64_t(1) << 30;  // the GPU path's map textures at most
 };
 
 // Opens the window and runs until it is closed, Esc, or `frames` frames; 0, or 1 when a script
