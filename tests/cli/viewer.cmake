@@ -32,14 +32,12 @@ set_tests_properties(view.no_display PROPERTIES FIXTURES_REQUIRED "play_maps;occ
 # screenshots against each other (tests/viewer/gpu_xvfb.sh). Skipped (77) without xvfb-run.
 add_executable(occ_test_viewer_gl ${CMAKE_CURRENT_SOURCE_DIR}/viewer/gpu_gl_check.cpp)
 target_link_libraries(occ_test_viewer_gl PRIVATE occ_viewer GTest::gtest GTest::gtest_main)
-add_executable(occ_viewer_psnr ${CMAKE_CURRENT_SOURCE_DIR}/viewer/psnr_compare.cpp)
-target_link_libraries(occ_viewer_psnr PRIVATE OpenImageIO::OpenImageIO)
 set(_gpu_sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/gpu_xvfb.sh)
 add_test(NAME view.gpu_gl COMMAND sh ${_gpu_sh} gl $<TARGET_FILE:occ_test_viewer_gl>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(view.gpu_gl PROPERTIES LABELS viewer SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME view.gpu_screenshots
-         COMMAND sh ${_gpu_sh} screenshots $<TARGET_FILE:occ> $<TARGET_FILE:occ_viewer_psnr>
+         COMMAND sh ${_gpu_sh} screenshots $<TARGET_FILE:occ> $<TARGET_FILE:occ_viewer_png_compare>
                  ${OCC_TEST_TMP}/view-gpu)
 set_tests_properties(view.gpu_screenshots PROPERTIES FIXTURES_REQUIRED "play_maps;occ_binary"
                      LABELS viewer SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -2,7 +2,7 @@
 # The window's GPU code under Xvfb (Mesa llvmpipe), run by CTest from the source tree
 # (tests/cli/viewer.cmake):
 #   gpu_xvfb.sh gl TEST_BINARY            the GL checks (tests/viewer/gpu_gl_check.cpp)
-#   gpu_xvfb.sh screenshots OCC PSNR OUT  occ view --renderer cpu and --renderer gpu, --no-hud
+#   gpu_xvfb.sh screenshots OCC COMPARE OUT  occ view --renderer cpu and --renderer gpu, --no-hud
 #                                         screenshots of the same views, PSNR >= 40 dB; the
 #                                         fall back beyond --gpu-memory; --bench's last line
 # Exit 77 (CTest SKIP_RETURN_CODE) when xvfb-run is not installed.
@@ -19,7 +19,7 @@ case $mode in
     xvfb "$2"
     ;;
   screenshots)
-    occ=$2 psnr=$3 out=$4
+    occ=$2 compare=$3 out=$4
     [ -x "$occ" ] || { echo "gpu-test: $occ is missing (build the occ target)"; exit 1; }
     rm -rf "$out" && mkdir -p "$out" || exit 1
     # Every layout (the house's hall converted), two quality presets (fast: bilinear + pixel
@@ -40,7 +40,7 @@ case $mode in
           fi
         done
         printf '%s %s: ' $layout $q
-        "$psnr" "$out/gpu-$q-$layout.png" "$out/cpu-$q-$layout.png" --min-db 40 || exit 1
+        "$compare" "$out/gpu-$q-$layout.png" "$out/cpu-$q-$layout.png" --min-psnr 40 || exit 1
       done
     done
     # A map beyond --gpu-memory (the hall's level 0 is 43 MB of RGBA32F): one line saying why,
@@ -54,7 +54,7 @@ case $mode in
         "$out/fallback.log" || { echo "gpu-test: not one line saying why"; exit 1; }
     xvfb "$occ" view tours/house/tour.yaml --size 320x200 --frames 3 --no-hud --renderer cpu \
       --screenshot "$out/cpu-house.png" 2>/dev/null || exit 1
-    "$psnr" "$out/fallback.png" "$out/cpu-house.png" --min-db 99 || exit 1
+    "$compare" "$out/fallback.png" "$out/cpu-house.png" --min-psnr 99 || exit 1
     # --bench: the last line is one JSON object naming the renderer.
     last=$(xvfb "$occ" view tours/house/tour.yaml --size 320x200 --renderer gpu --bench 2>&1 |
       tail -n 1)

@@ -1,10 +1,13 @@
 // Compares two 8-bit RGB PNGs of the same size, for the Xvfb test of occ view:
 //   occ_viewer_png_compare A.png B.png --max-diff N --max-fraction F   (must match)
 //   occ_viewer_png_compare A.png B.png --min-fraction F                 (must differ)
-// Prints the largest channel difference and the fraction of pixels differing at all; exit 0 when
+//   occ_viewer_png_compare A.png B.png --min-psnr DB                    (must be alike)
+// Prints the largest channel difference, the fraction of pixels differing at all and the PSNR
+// (dB over every channel, "inf" when equal); exit 0 when
 // the condition holds, 1 when not (saying what differs), 2 for unreadable input.
 #include <OpenImageIO/imageio.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -33,15 +36,16 @@ bool read(const char* path, int& w, int& h, std::vector<unsigned char>& rgb) {
 
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: %s A.png B.png (--max-diff N --max-fraction F | --min-fraction F)\n", argv[0]);
+    std::fprintf(stderr, "usage: %s A.png B.png (--max-diff N --max-fraction F | --min-fraction F | --min-psnr DB)\n", argv[0]);
     return 2;
   }
   int maxDiff = -1;
-  double maxFraction = -1, minFraction = -1;
+  double maxFraction = -1, minFraction = -1, minPsnr = -1;
   for (int i = 3; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--max-diff")) maxDiff = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--max-fraction")) maxFraction = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--min-fraction")) minFraction = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--min-psnr")) minPsnr = std::atof(argv[i + 1]);
   }
   int wa, ha, wb, hb;
   std::vector<unsigned char> a, b;
@@ -52,6 +56,10 @@ int main(int argc, char** argv) {
   }
   int worst = 0, wx = 0, wy = 0;
   long differing = 0;
+  double squares = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) squares += double(a[i] - b[i]) * double(a[i] - b[i]);
+  const double mse = squares / double(a.size());
+  const double psnr = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : INFINITY;
   for (int y = 0; y < ha; ++y)
     for (int x = 0; x < wa; ++x) {
       int d = 0;
@@ -63,8 +71,9 @@ int main(int argc, char** argv) {
       if (d > worst) worst = d, wx = x, wy = y;
     }
   const double fraction = double(differing) / (double(wa) * ha);
-  std::printf("%dx%d: largest channel difference %d (at %d, %d), %.4f %% of pixels differ\n", wa,
-              ha, worst, wx, wy, 100.0 * fraction);
+  std::printf(
+      "%dx%d: largest channel difference %d (at %d, %d), %.4f %% of pixels differ, PSNR %.2f dB\n",
+      wa, ha, worst, wx, wy, 100.0 * fraction, psnr);
   bool ok = true;
   if (maxDiff >= 0 && worst > maxDiff) {
     std::printf("FAIL: difference %d > %d\n", worst, maxDiff);
@@ -72,6 +81,10 @@ int main(int argc, char** argv) {
   }
   if (maxFraction >= 0 && fraction > maxFraction) {
     std::printf("FAIL: %.4f %% of pixels differ > %.4f %%\n", 100 * fraction, 100 * maxFraction);
+    ok = false;
+  }
+  if (minPsnr >= 0 && !(psnr >= minPsnr)) {
+    std::printf("FAIL: PSNR %.2f dB < %.2f dB\n", psnr, minPsnr);
     ok = false;
   }
   if (minFraction >= 0 && fraction < minFraction) {
