@@ -99,9 +99,11 @@ FloatImage readImage(const std::string& path, int channels) {
 }
 
 void writeImage(const std::string& path, int width, int height, int channels,
-                const std::uint8_t* srgb8, std::string_view format) {
+                const std::uint8_t* srgb8, std::string_view format,
+                const ImageAttributes& attributes) {
   OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
+  for (const auto& [name, value] : attributes) spec.attribute(name, value);
   write(path, format, spec, srgb8);
 }
 

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace occ {
@@ -62,8 +63,12 @@ FloatImage readImage(const std::string& path, int channels);
 // file type is `format` (an OpenImageIO format name: "png", "openexr", ...) or, when empty, the
 // one path's extension names. 8-bit values are sRGB-encoded (the file says so); float values are
 // linear (OpenEXR files get ZIP compression). Throws FileError naming path.
+// Metadata written with an image, as OpenImageIO names it ("GPano:PoseHeadingDegrees", "Artist",
+// ...): each format keeps what it can store (JPEG writes GPano fields into its XMP packet).
+using ImageAttributes = std::vector<std::pair<std::string, std::string>>;
 void writeImage(const std::string& path, int width, int height, int channels,
-                const std::uint8_t* srgb8, std::string_view format = {});
+                const std::uint8_t* srgb8, std::string_view format = {},
+                const ImageAttributes& attributes = {});
 void writeImage(const std::string& path, int width, int height, int channels, const float* linear,
                 std::string_view format = {});
 
