@@ -2,6 +2,7 @@
 // escapes, numbers at ten significant digits, hotspots one flow mapping a line.
 #include "engine/author/import.hpp"
 #include "engine/author/import_util.hpp"
+#include "engine/author/yaml_patch.hpp"
 
 #include <filesystem>
 #include <initializer_list>
@@ -16,49 +17,9 @@ namespace {
 
 using import_util::fmt;
 
-// A YAML double-quoted scalar. Printable UTF-8 stays as it is; control characters, C1
-// controls, U+2028/2029 and U+FEFF (which YAML does not allow unescaped) are escaped.
+// A YAML double-quoted scalar (engine/author/yaml_patch.hpp).
 std::string q(const std::string& s) {
-  std::string o = "\"";
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const unsigned char c = s[i];
-    char b[12];
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += char(c);
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (c == '\t') {
-      o += "\\t";
-    } else if (c < 0x20 || c == 0x7f) {
-      std::snprintf(b, sizeof b, "\\x%02x", c);
-      o += b;
-    } else if (c >= 0x80) {
-      // Decode one UTF-8 sequence to look at its code point.
-      const int n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 1;
-      unsigned cp = n == 1 ? 0xFFFD : c & (0x7F >> n);
-      bool ok = n > 1 && i + n <= s.size();
-      for (int k = 1; ok && k < n; ++k) {
-        const unsigned char d = s[i + k];
-        ok = (d & 0xC0) == 0x80;
-        cp = (cp << 6) | (d & 0x3F);
-      }
-      if (!ok) {
-        o += "\\uFFFD";  // not UTF-8: the replacement character
-        continue;
-      }
-      if ((cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029 || cp == 0xFEFF) {
-        std::snprintf(b, sizeof b, "\\u%04X", cp);
-        o += b;
-      } else {
-        o.append(s, i, std::size_t(n));
-      }
-      i += std::size_t(n - 1);
-    } else {
-      o += char(c);
-    }
-  }
-  return o + "\"";
+  return yaml_patch::quote(s);
 }
 
 std::string pair(const std::pair<double, double>& p) {
