@@ -290,6 +290,14 @@ void Session::resize(int width, int height) {
   options_.height = std::max(1, height);
 }
 
+void Session::replaceTour(std::shared_ptr<const Tour> tour) {
+  if (!tour || tour->nodes.size() != tour_->nodes.size())
+    throw std::invalid_argument("session: an edited tour must keep its nodes");
+  tour_ = std::move(tour);
+  target_.base = limited(target_.node, target_.base);
+  if (selected_ >= int(node().hotspots.size())) selected_ = -1;
+}
+
 void Session::updateCache() {
   std::vector<int> pinned;
   for (const auto& l : layers()) pinned.push_back(l.node);

@@ -83,6 +83,10 @@ class Session {
   void goTo(const std::string& nodeId);
   void advance(double dt);  // seconds, >= 0 (negative or NaN is ignored)
   void resize(int width, int height);
+  // An edited version of the same tour (occ view --edit: the same nodes in the same order and
+  // the same maps; hotspots, views and north may differ): the walk stays where it is, its
+  // cameras limited anew. std::invalid_argument when the node count differs.
+  void replaceTour(std::shared_ptr<const Tour> tour);
 
   // ---- State -------------------------------------------------------------------------------
   const Tour& tour() const { return *tour_; }

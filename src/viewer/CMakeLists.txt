@@ -1,6 +1,7 @@
 # occ view: only this folder touches GLFW and OpenGL.
-#   occ_viewer_input  GL-free: input handling, frame scheduling, mini map layout, tour opening;
-#                     tested without a display (tests/viewer).
+#   occ_viewer_input  GL-free: input handling, frame scheduling, mini map layout, tour opening,
+#                     the edit mode's keys and mouse (edit_input.cpp); tested without a display
+#                     (tests/viewer).
 #   occ_viewer        the window (viewer.hpp): GLFW lifetime and loop (window.cpp), the GL frame
 #                     (gl_frame.cpp), the Dear ImGui HUD (hud.cpp), the at-rest cast
 #                     (rest_job.cpp), --bench (bench.cpp).
@@ -11,9 +12,9 @@ find_package(OpenGL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 
-add_library(occ_viewer_input STATIC input.cpp minimap.cpp tour_source.cpp)
+add_library(occ_viewer_input STATIC input.cpp minimap.cpp tour_source.cpp edit_input.cpp)
 target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(occ_viewer_input PUBLIC occ_tour PRIVATE occ_io)
+target_link_libraries(occ_viewer_input PUBLIC occ_tour occ_author PRIVATE occ_io)
 
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
 add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp)

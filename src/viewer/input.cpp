@@ -1,7 +1,10 @@
 #include "src/viewer/input.hpp"
 
+#include "engine/render/camera.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace occ::viewer {
 
@@ -16,6 +19,32 @@ bool sameOptions(const RenderOptions& a, const RenderOptions& b) {
 enum Held { kLeft, kRight, kUp, kDown, kZoomIn, kZoomOut };
 
 }  // namespace
+
+std::optional<Key> applyModifiers(Key k, Mods m) {
+  switch (k) {
+    case Key::Left:
+    case Key::Right:
+    case Key::Up:
+    case Key::Down:
+    case Key::ZoomIn:
+    case Key::ZoomOut:
+      return k;  // held keys: a press and its release always arrive
+    case Key::Screenshot:
+      return m.ctrl ? Key::Save : Key::Screenshot;
+    case Key::Undo:
+      if (!m.ctrl) return std::nullopt;
+      return m.shift ? Key::Redo : Key::Undo;
+    case Key::Redo:
+      if (!m.ctrl) return std::nullopt;
+      return Key::Redo;
+    case Key::FocusNext:
+      if (m.ctrl) return std::nullopt;
+      return m.shift ? Key::FocusPrev : Key::FocusNext;
+    default:
+      if (m.ctrl) return std::nullopt;
+      return k;
+  }
+}
 
 bool ViewerInput::ViewKey::operator==(const ViewKey& o) const {
   if (width != o.width || height != o.height || layers.size() != o.layers.size()) return false;
@@ -46,6 +75,7 @@ void ViewerInput::refreshHover() {
 }
 
 void ViewerInput::mouseButton(bool down, double x, double y, double time) {
+  idleFor_ = 0.0;
   if (down) {
     pressed_ = true;
     dragging_ = false;
@@ -75,6 +105,7 @@ void ViewerInput::mouseButton(bool down, double x, double y, double time) {
 
 void ViewerInput::mouseMove(double x, double y, double time) {
   cursorInside_ = true;
+  idleFor_ = 0.0;
   if (pressed_ && !dragging_ && std::hypot(x - pressX_, y - pressY_) >= config_.clickSlop) {
     dragging_ = true;
     // The drag takes over from where the press was, so nothing of the slop is lost.
@@ -106,6 +137,7 @@ void ViewerInput::mouseLeave() {
 
 void ViewerInput::scroll(double notches) {
   if (!std::isfinite(notches) || notches == 0.0) return;
+  idleFor_ = 0.0;
   session_.zoomBy(std::pow(config_.wheelStep, notches));
   refreshHover();
 }
@@ -121,6 +153,7 @@ WindowAction ViewerInput::key(Key k, bool down) {
     case Key::ZoomOut: hold(kZoomOut); break;
     default: break;
   }
+  idleFor_ = 0.0;
   if (!down) return WindowAction::None;
   auto sampling = [&](Sampling s) { quality_.rest.sampling = s; };
   switch (k) {
@@ -140,12 +173,32 @@ WindowAction ViewerInput::key(Key k, bool down) {
       quality_.rest.supersamples = s >= 8 ? 1 : s >= 4 ? 8 : s >= 2 ? 4 : 2;
       break;
     }
-    case Key::ToggleLiveQuality: quality_.live = !quality_.live; break;
-    case Key::ExposureUp: quality_.exposureEv += config_.exposureStep; break;
-    case Key::ExposureDown: quality_.exposureEv -= config_.exposureStep; break;
-    case Key::ExposureReset: quality_.exposureEv = kDefaultExposureEv; break;
-    case Key::ToggleHud: hud_ = !hud_; break;
-    default: break;
+    case Key::ToggleLiveQuality:
+      quality_.live = !quality_.live;
+      break;
+    case Key::ExposureUp:
+      quality_.exposureEv += config_.exposureStep;
+      break;
+    case Key::ExposureDown:
+      quality_.exposureEv -= config_.exposureStep;
+      break;
+    case Key::ExposureReset:
+      quality_.exposureEv = kDefaultExposureEv;
+      break;
+    case Key::ToggleHud:
+      hud_ = !hud_;
+      break;
+    case Key::FocusNext:
+      moveFocus(1);
+      break;
+    case Key::FocusPrev:
+      moveFocus(-1);
+      break;
+    case Key::Activate:
+      activate();
+      break;
+    default:
+      break;
   }
   return WindowAction::None;
 }
@@ -179,8 +232,11 @@ void ViewerInput::update(double dt, bool advanceSession) {
     if (std::hypot(vyaw_, vpitch_) < config_.inertiaStop) vyaw_ = vpitch_ = 0.0;
   }
 
+  if (advanceSession) autorotateStep(dt);
   if (advanceSession) session_.advance(dt);
   if (session_.currentNode() != infoNode_) infoShown_ = -1;
+  if (session_.currentNode() != focusNode_ || focus_ >= int(session_.node().hotspots.size()))
+    focus_ = -1;
 
   const ViewKey now = viewKey();
   // At rest only after restDelay of stillness: the gaps between wheel notches or drag events
@@ -192,6 +248,84 @@ void ViewerInput::update(double dt, bool advanceSession) {
   moving_ = stillFor_ < config_.restDelay;
   lastKey_ = now;
   refreshHover();
+}
+
+// ---- Focus, auto-rotation, the cursor's direction ----------------------------------------------
+
+void ViewerInput::moveFocus(int step) {
+  std::vector<HotspotOnScreen> on = session_.hotspotsOnScreen();
+  if (on.empty()) {
+    focus_ = -1;
+    return;
+  }
+  std::stable_sort(on.begin(), on.end(), [](const HotspotOnScreen& a, const HotspotOnScreen& b) {
+    return a.x != b.x ? a.x < b.x : a.y < b.y;
+  });
+  const int n = int(on.size());
+  int at = -1;
+  for (int i = 0; i < n; ++i)
+    if (on[std::size_t(i)].index == focus_) at = i;
+  at = at < 0 ? (step > 0 ? 0 : n - 1) : ((at + step) % n + n) % n;
+  focus_ = on[std::size_t(at)].index;
+  focusNode_ = session_.currentNode();
+}
+
+void ViewerInput::activate() {
+  if (focus_ < 0 || focus_ >= int(session_.node().hotspots.size())) return;
+  const Hotspot& h = session_.node().hotspots[std::size_t(focus_)];
+  if (h.isLink()) {
+    session_.follow(h.id);
+    focus_ = -1;
+  } else {
+    session_.follow(h.id);  // selects it
+    infoShown_ = focus_;
+    infoNode_ = session_.currentNode();
+  }
+}
+
+std::optional<Autorotate> ViewerInput::autorotate() const {
+  const std::optional<Autorotate>& own = session_.node().autorotate;
+  std::optional<Autorotate> a = own;
+  if (autorotateSpeed_)
+    a = Autorotate{*autorotateSpeed_, own ? own->after : kDefaultAutorotateAfter};
+  if (!a || a->speed == 0.0 || !std::isfinite(a->speed)) return std::nullopt;
+  return a;
+}
+
+void ViewerInput::autorotateStep(double dt) {
+  idleFor_ += dt;
+  const std::optional<Autorotate> a = autorotate();
+  const bool busy = pressed_ || vyaw_ != 0.0 || vpitch_ != 0.0 || session_.inTransition() ||
+                    std::any_of(std::begin(held_), std::end(held_), [](bool h) { return h; });
+  autorotating_ = autorotateAllowed_ && a && !busy && idleFor_ >= a->after;
+  if (!autorotating_ || !(dt > 0.0)) return;
+  // Only the part of dt after the delay: the same turn at any frame rate.
+  const double turn = a->speed * std::min(dt, idleFor_ - a->after);
+  const double before = session_.camera().yaw;
+  session_.lookBy(autorotateSign_ * turn, 0.0);
+  // At the end of a partial panorama's yaw arc: turn back.
+  if (session_.camera().yaw == before) {
+    autorotateSign_ = -autorotateSign_;
+    session_.lookBy(autorotateSign_ * turn, 0.0);
+  }
+}
+
+std::optional<Vec2d> ViewerInput::cursor() const {
+  if (!cursorInside_) return std::nullopt;
+  return Vec2d(lastX_, lastY_);
+}
+
+std::optional<Vec2d> ViewerInput::cursorAngles() const {
+  if (!cursorInside_) return std::nullopt;
+  return anglesAt(session_, lastX_, lastY_);
+}
+
+std::optional<Vec2d> anglesAt(const Session& session, double x, double y) {
+  const SessionOptions& o = session.options();
+  if (!(x >= 0 && y >= 0 && x <= o.width && y <= o.height)) return std::nullopt;
+  const Camera cam = session.layers().back().camera;
+  const Vec2d ll = toLatLong(pixelRay(cam, o.width, o.height, x, y));
+  return Vec2d(wrapDegrees(radToDeg(ll.x)), radToDeg(ll.y));
 }
 
 FramePlan ViewerInput::plan() const {

@@ -10,6 +10,7 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/session.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,39 @@ enum class Key {
   ExposureUp, ExposureDown,     // ] / [ : +-0.5 EV
   ExposureReset,                // 0
   ToggleHud,                    // H
+  FocusNext, FocusPrev,         // Tab / Shift+Tab: the focus ring over the hotspots on screen
+  Activate,                     // Enter: follow (or open) the focused hotspot
+  // Edit mode (occ view --edit, src/viewer/edit_input.hpp); ViewerInput ignores these.
+  AddLink,                      // L
+  AddInfo,                      // I
+  DeleteHotspot,                // Delete, Backspace
+  SetStartView,                 // V
+  SetNorth,                     // N
+  Undo,                         // Ctrl+Z
+  Redo,                         // Ctrl+Y, Ctrl+Shift+Z
+  Save,                         // Ctrl+S
 };
+
+struct Mods {
+  bool ctrl = false, shift = false;
+};
+
+// A key as the window maps it (ignoring modifiers: S is Screenshot, Z is Undo, Tab is
+// FocusNext) with its modifiers applied: Ctrl+S is Save and never a screenshot, Ctrl+Z undo,
+// Ctrl+Shift+Z and Ctrl+Y redo, Shift+Tab FocusPrev. Nothing (nullopt) for a plain Z or Y and for
+// Ctrl with any other key, except the held keys (arrows, zoom), which keep working so that a
+// release is never lost.
+std::optional<Key> applyModifiers(Key k, Mods m);
+
+// (yaw, pitch) in degrees, in the current node's panorama frame, of the direction at a frame
+// pixel (the camera's inverse, in projectToPixel's coordinates: a hotspot drawn at a pixel reads
+// its own angles); nullopt outside the frame.
+std::optional<Vec2d> anglesAt(const Session& session, double x, double y);
+
+// When the view turns by itself: the node's `autorotate` (the tour's), or for every node the
+// speed --autorotate gives, after the node's own delay or this one.
+inline constexpr double kDefaultAutorotateAfter = 3.0;  // seconds
+inline constexpr double kDefaultAutorotateSpeed = 5.0;  // degrees a second
 
 // What a key asks of the window itself (everything else is handled here).
 enum class WindowAction { None, Fullscreen, Screenshot, Quit };
@@ -76,7 +109,7 @@ class ViewerInput {
   void mouseMove(double x, double y, double time);
   void mouseLeave();
   void scroll(double notches);  // positive: wheel up, zooms in
-  WindowAction key(Key k, bool down);
+  WindowAction key(Key k, bool down);  // k after applyModifiers
   void resize(int width, int height);  // frame pixels
 
   // ---- Time --------------------------------------------------------------------------------
@@ -88,6 +121,24 @@ class ViewerInput {
   // SessionRenderInfo::mapMissing).
   FramePlan plan() const;
   void rendered(const FramePlan& plan, bool complete = true);
+
+  // ---- Focus, auto-rotation, the cursor's direction ----------------------------------------
+  // The hotspot with the focus ring (index into the current node's hotspots), -1 none. Tab moves
+  // it over the hotspots on screen left to right (top to bottom at the same x), Shift+Tab back,
+  // both wrapping; from none (or one gone off screen) Tab takes the first, Shift+Tab the last.
+  int focused() const { return focus_; }
+  // Speed (degrees a second) for every node instead of the tour's own `autorotate`; 0 is off.
+  void setAutorotateSpeed(std::optional<double> speed) { autorotateSpeed_ = speed; }
+  void setAutorotateAllowed(bool allowed) { autorotateAllowed_ = allowed; }  // off in edit mode
+  // The auto-rotation of the current node, if any (nullopt: none, or speed 0).
+  std::optional<Autorotate> autorotate() const;
+  bool autorotating() const { return autorotating_; }
+  double idleFor() const { return idleFor_; }  // seconds without input
+  // (yaw, pitch) in degrees, in the current node's panorama frame, of the direction under the
+  // cursor (the camera's inverse: the pixel's ray); nullopt when the cursor is not over the frame.
+  std::optional<Vec2d> cursorAngles() const;
+  // Where the cursor is (frame pixels), when over the frame.
+  std::optional<Vec2d> cursor() const;
 
   // ---- State -------------------------------------------------------------------------------
   Session& session() { return session_; }
@@ -122,6 +173,9 @@ class ViewerInput {
  private:
   void refreshHover();
   double degreesPerPixel() const;
+  void moveFocus(int step);
+  void activate();
+  void autorotateStep(double dt);
 
   Session& session_;
   InputConfig config_;
@@ -136,6 +190,10 @@ class ViewerInput {
   int hovered_ = -1, infoShown_ = -1, infoNode_ = -1;
   bool moving_ = false;
   double stillFor_ = 1e9;  // seconds the view has not changed (starts at rest)
+  int focus_ = -1, focusNode_ = -1;
+  std::optional<double> autorotateSpeed_;
+  bool autorotateAllowed_ = true, autorotating_ = false;
+  double idleFor_ = 0.0, autorotateSign_ = 1.0;
 
   // The last frame ray cast, and whether at rest quality (then the same view is not re-cast).
   bool haveRendered_ = false, renderedAtRest_ = false;

@@ -2,6 +2,7 @@
 // (with inertia), the wheel, keys, hovering and clicking hotspots, and the live-quality plan.
 // No window: the session renders nothing here, it only moves cameras.
 #include "src/viewer/input.hpp"
+#include "tests/viewer/viewer_fixture.hpp"
 
 #include "engine/render/camera.hpp"
 
@@ -36,15 +37,7 @@ nodes:
       - {id: back, target: hall, yaw: 180, pitch: 0}
 )";
 
-// Tiny in-memory maps: loads are instant and nothing touches the disk.
-NodeCacheOptions tinyMaps() {
-  NodeCacheOptions o;
-  o.source.estimateBytes = [](const std::string&) { return std::int64_t(1) << 20; };
-  o.source.load = [](const std::string&) {
-    return EnvMap::allocate(Layout::fromDelta(LayoutKind::Cross, 0.2));
-  };
-  return o;
-}
+using occ::test::tinyMaps;
 
 struct Fixture : ::testing::Test {
   std::shared_ptr<const Tour> tour;
