@@ -386,8 +386,11 @@ TourEditor::SaveResult TourEditor::save(const LintOptions& lint) {
   const LintResult lr = lintTour(path_, lint);
   r.problems = lr.diagnostics;
   r.errors = lr.errors, r.warnings = lr.warnings;
-  lastAction_ = "saved " + path_ + ": " + std::to_string(r.errors) + " errors, " +
-                std::to_string(r.warnings) + " warnings";
+  auto count = [](int n, const char* what) {
+    return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+  };
+  lastAction_ =
+      "saved " + path_ + ": " + count(r.errors, "error") + ", " + count(r.warnings, "warning");
   return r;
 }
 

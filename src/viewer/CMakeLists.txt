@@ -3,7 +3,7 @@
 #                     the edit mode's keys and mouse (edit_input.cpp); tested without a display
 #                     (tests/viewer).
 #   occ_viewer        the window (viewer.hpp): GLFW lifetime and loop (window.cpp), the GL frame
-#                     (gl_frame.cpp), the Dear ImGui HUD (hud.cpp), the at-rest cast
+#                     (gl_frame.cpp), the Dear ImGui HUD (hud.cpp, edit_hud.cpp), the at-rest cast
 #                     (rest_job.cpp), --bench (bench.cpp).
 # cmd_view.cpp is compiled into occ itself: its static registration would be dropped from a
 # static library that nothing references.
@@ -17,7 +17,7 @@ target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_viewer_input PUBLIC occ_tour occ_author PRIVATE occ_io)
 
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
-add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp)
+add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp edit_hud.cpp rest_job.cpp bench.cpp)
 target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play
                       PRIVATE occ_io glfw OpenGL::GL PkgConfig::IMGUI TBB::tbb ${CMAKE_DL_LIBS})
 

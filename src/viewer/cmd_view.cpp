@@ -1,6 +1,7 @@
 // occ view TOUR|MAP: the interactive walkthrough window (src/viewer/window.hpp). Compiled into the
 // occ command from src/viewer/, so that nothing else in src/ touches GLFW or OpenGL.
 #include "src/cli.hpp"
+#include "src/viewer/input.hpp"
 #include "src/viewer/tour_source.hpp"
 #include "src/viewer/window.hpp"
 
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 namespace {
 
@@ -20,6 +22,10 @@ struct Args {
   int frames = 0;
   double exposure = 0.0;
   bool noHud = false, noLive = false, bench = false;
+  // --edit, --autorotate [SPEED]
+  bool edit = false;
+  std::vector<double> autorotate;
+  bool autorotateGiven = false;
 };
 
 // --size WxH: occ::cli::parseSize (src/cli.hpp); windows up to 16384 a side.
@@ -68,7 +74,20 @@ int run(const Args& a) {
     return 2;
   }
   occ::cli::requireReadableFile(input);
+  if (a.autorotateGiven)
+    o.autorotate = a.autorotate.empty() ? occ::viewer::kDefaultAutorotateSpeed : a.autorotate[0];
+  // --edit: the tour file's editor; the window walks its tour (started at --node).
+  const std::string ext = occ::lowerExtension(input);
+  if (a.edit && ext != ".yaml" && ext != ".yml") {
+    std::cerr << "occ view: --edit edits a tour file (.yaml), not a map: " << input << "\n";
+    return 2;
+  }
   auto tour = std::make_shared<const occ::Tour>(occ::viewer::openTourOrMap(input, a.node));
+  std::unique_ptr<occ::TourEditor> editor;
+  if (a.edit) {
+    editor = std::make_unique<occ::TourEditor>(input);
+    o.editor = editor.get();
+  }
   for (const auto& d : occ::builtMapDiagnostics(*tour, occ::Severity::Warning)) std::cerr << d.str() << "\n";
   try {
     return occ::viewer::runViewer(tour, o);
@@ -118,9 +137,20 @@ occ::cli::Register reg{
        app.add_flag("--bench", a->bench,
                     "Measure fps and input-to-frame latency (synthetic drags through the input "
                     "code path), print one JSON line and quit");
-       return [a, size, quality] {
+       auto edit = app.add_flag("--edit", a->edit,
+                                "Edit the tour in the window: place, move and delete hotspots, set "
+                                "start views and north, undo, save with Ctrl+S (docs/viewer.md)");
+       edit->excludes("--script")->excludes("--bench");
+       auto autorotate =
+           app.add_option("--autorotate", a->autorotate,
+                          "Turn the view by itself when idle, SPEED degrees a second (default 5; "
+                          "0: never) for every node, instead of the tour's own autorotate")
+               ->expected(0, 1)
+               ->check(CLI::Range(-360.0, 360.0));
+       return [a, size, quality, autorotate] {
          a->sizeGiven = size->count() > 0;
          a->qualityGiven = quality->count() > 0;
+         a->autorotateGiven = autorotate->count() > 0;
          return run(*a);
        };
      }}};

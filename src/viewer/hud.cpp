@@ -1,8 +1,10 @@
-// The viewer's HUD (Dear ImGui): hotspot markers, the status window and the tour's mini map.
+// The viewer's HUD (Dear ImGui): hotspot markers with the focus ring, the status window with the
+// compass, and the tour's mini map. The edit mode's part is edit_hud.cpp.
 #include "src/viewer/viewer.hpp"
 
 #include <imgui.h>
 
+#include <cmath>
 #include <string>
 
 namespace occ::viewer {
@@ -22,10 +24,13 @@ void Viewer::drawHotspots() {
   const double s = scale();
   const TourNode& node = session_.node();
   const int hovered = input_.hovered(), shown = input_.infoShown();
+  const int focused = input_.focused(), dragged = edit_ ? edit_->dragged() : -1;
   for (const HotspotOnScreen& h : session_.hotspotsOnScreen()) {
     const ImVec2 c(float(h.x / s), float(h.y / s));
-    const bool hot = h.index == hovered;
+    const bool hot = h.index == hovered || h.index == focused || h.index == dragged;
     const float r = hot ? 16.f : 11.f;
+    if (h.index == focused)  // the keyboard's focus ring (Tab): white, outside the marker
+      dl->AddCircle(c, r + 7.f, IM_COL32(255, 255, 255, 255), 32, 3.f);
     if (h.link) {
       const ImU32 fill = hot ? IM_COL32(40, 170, 255, 230) : IM_COL32(20, 110, 200, 170);
       dl->AddCircleFilled(c, r, fill, 24);
@@ -108,9 +113,36 @@ void Viewer::drawHud() {
   const std::string status = session_.status();
   if (!status.empty()) ImGui::TextColored(ImVec4(1.f, 0.6f, 0.3f, 1.f), "%s", status.c_str());
   if (!message_.empty() && glfwGetTime() < messageUntil_) ImGui::Text("%s", message_.c_str());
+  if (input_.autorotating()) ImGui::Text("turning by itself (any input stops it)");
+  drawCompass();
   ImGui::TextDisabled("drag/arrows look  wheel/+- zoom  1-5 sampling  D dup  G ss  Q live");
   ImGui::TextDisabled("[ ] exposure  F fullscreen  S screenshot  H hud  Esc quit");
+  ImGui::TextDisabled("Tab/Shift+Tab focus a hotspot  Enter follow or open it");
   ImGui::End();
+  drawEditHud();
+}
+
+// A compass rose beside the heading: the needle points to the tour's north as seen from the
+// view (up on the rose is straight ahead), from the node's north.
+void Viewer::drawCompass() {
+  const double heading = compassHeading(session_.camera().yaw, session_.node().north);
+  const float side = ImGui::GetTextLineHeight() * 2.2f;
+  const ImVec2 o = ImGui::GetCursorScreenPos();
+  ImGui::Dummy(ImVec2(side, side));
+  ImGui::SameLine();
+  static const char* kPoints[] = {"N", "NE", "E", "SE", "S", "SW", "W", "NW"};
+  ImGui::Text("heading %03.0f %s", heading, kPoints[int(std::lround(heading / 45.0)) % 8]);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 c(o.x + side * 0.5f, o.y + side * 0.5f);
+  const float r = side * 0.45f;
+  dl->AddCircle(c, r, IM_COL32(220, 220, 220, 200), 24, 1.5f);
+  // North is at -heading from straight ahead (clockwise positive, up on the screen).
+  const float a = float(degToRad(-heading));
+  const ImVec2 tip(c.x + r * std::sin(a), c.y - r * std::cos(a));
+  const ImVec2 tail(c.x - 0.6f * r * std::sin(a), c.y + 0.6f * r * std::cos(a));
+  dl->AddLine(tail, c, IM_COL32(220, 220, 220, 255), 2.f);
+  dl->AddLine(c, tip, IM_COL32(255, 70, 50, 255), 3.f);
+  dl->AddCircleFilled(tip, 2.5f, IM_COL32(255, 70, 50, 255));
 }
 
 // The tour graph, the current node highlighted; a click on a node goes there.
@@ -149,7 +181,11 @@ void Viewer::drawMiniMap() {
   if (hoveredNode >= 0) {
     const TourNode& t = tour_->nodes[std::size_t(hoveredNode)];
     ImGui::SetTooltip("%s", t.title.empty() ? t.id.c_str() : t.title.c_str());
-    if (ImGui::IsItemClicked() && hoveredNode != current) session_.goTo(t.id);
+    // Choosing a new link's target (edit mode), else going there.
+    if (ImGui::IsItemClicked() && edit_ && edit_->box() == EditMode::Box::Target)
+      edit_->chooseTarget(hoveredNode);
+    else if (ImGui::IsItemClicked() && hoveredNode != current)
+      session_.goTo(t.id);
   }
   ImGui::End();
 }

@@ -41,6 +41,11 @@ MiniMap layoutMiniMap(const Tour& tour) {
   return m;
 }
 
+double compassHeading(double viewYaw, double north) {
+  const double h = wrapDegrees(viewYaw + north);
+  return h < 0.0 ? h + 360.0 : h;
+}
+
 int miniMapNodeAt(const MiniMap& map, double x, double y, double radius) {
   int best = -1;
   double bestD = radius;

@@ -9,6 +9,7 @@
 #include "engine/render/tonemap.hpp"
 #include "engine/tour/node_cache.hpp"
 #include "engine/tour/session.hpp"
+#include "src/viewer/edit_input.hpp"
 #include "src/viewer/input.hpp"
 #include "src/viewer/minimap.hpp"
 #include "src/viewer/window.hpp"
@@ -48,6 +49,8 @@ class Viewer {
         miniMap_(layoutMiniMap(*tour_)) {
     input_.setHudVisible(o.hud);
     if (o.script) player_ = std::make_unique<Player>(*o.script, session_, cache_, o.play);
+    input_.setAutorotateSpeed(o.autorotate);
+    if (o.editor) edit_ = std::make_unique<EditMode>(*o.editor, session_, input_);
   }
   ~Viewer() { shutdown(); }
 
@@ -135,6 +138,17 @@ class Viewer {
   bool lastAtRest_ = true;
   long framesShown_ = 0;
   long casts_ = 0;  // frames with new content (the HUD's fps counts these, not redraws)
+
+  // occ view --edit (edit_hud.cpp): the edit mode, the tour it edits as walked (tour_ and
+  // miniMap_ follow its revisions), the boxes' text.
+  std::unique_ptr<EditMode> edit_;
+  long editRevision_ = 0;
+  EditMode::Box shownBox_ = EditMode::Box::None;
+  char boxTitle_[256] = {}, boxText_[4096] = {};
+  void syncEdits();
+  void drawEditHud();
+  void drawEditBoxes();
+  void drawCompass();
 };
 
 }  // namespace occ::viewer

@@ -16,8 +16,8 @@ namespace {
 
 std::string g_glfwError;  // the last GLFW error, for the one-line "no display" message
 
-Key mapKey(int key, int mods) {
-  (void)mods;
+// The key without its modifiers (occ::viewer::applyModifiers adds them).
+Key mapKey(int key) {
   switch (key) {
     case GLFW_KEY_LEFT:
       return Key::Left;
@@ -63,6 +63,26 @@ Key mapKey(int key, int mods) {
       return Key::ExposureReset;
     case GLFW_KEY_H:
       return Key::ToggleHud;
+    case GLFW_KEY_TAB:
+      return Key::FocusNext;
+    case GLFW_KEY_ENTER:
+    case GLFW_KEY_KP_ENTER:
+      return Key::Activate;
+    case GLFW_KEY_L:
+      return Key::AddLink;
+    case GLFW_KEY_I:
+      return Key::AddInfo;
+    case GLFW_KEY_DELETE:
+    case GLFW_KEY_BACKSPACE:
+      return Key::DeleteHotspot;
+    case GLFW_KEY_V:
+      return Key::SetStartView;
+    case GLFW_KEY_N:
+      return Key::SetNorth;
+    case GLFW_KEY_Z:
+      return Key::Undo;
+    case GLFW_KEY_Y:
+      return Key::Redo;
     default:
       return Key(-1);
   }
@@ -141,11 +161,15 @@ void Viewer::installCallbacks() {
     double x = 0, y = 0;
     glfwGetCursorPos(w, &x, &y);
     const double s = v->scale();
+    // The edit mode first: a press on a hotspot drags it.
+    if (v->edit_ && v->edit_->mouseButton(action == GLFW_PRESS, x * s, y * s, glfwGetTime()))
+      return;
     v->input_.mouseButton(action == GLFW_PRESS, x * s, y * s, glfwGetTime());
   });
   glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
     Viewer* v = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
     const double s = v->scale();
+    if (v->edit_ && v->edit_->mouseMove(x * s, y * s, glfwGetTime())) return;
     v->input_.mouseMove(x * s, y * s, glfwGetTime());
   });
   glfwSetCursorEnterCallback(window_, [](GLFWwindow* w, int entered) {
@@ -159,9 +183,20 @@ void Viewer::installCallbacks() {
   glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
     Viewer* v = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
     if (action == GLFW_REPEAT) return;  // held keys are tracked by press and release
-    const Key k = mapKey(key, mods);
-    if (int(k) < 0) return;
-    v->act(v->input_.key(k, action == GLFW_PRESS));
+    const bool down = action == GLFW_PRESS;
+    // While an ImGui text box has the keyboard, key presses are its own: typing "s" there takes
+    // no screenshot. Releases still come through, so that no held key sticks.
+    if (down && v->imgui_ && ImGui::GetIO().WantCaptureKeyboard) return;
+    const Key base = mapKey(key);
+    if (int(base) < 0) return;
+    const std::optional<Key> k =
+        applyModifiers(base, Mods{(mods & GLFW_MOD_CONTROL) != 0, (mods & GLFW_MOD_SHIFT) != 0});
+    if (!k) return;
+    if (v->edit_ && v->edit_->key(*k, down)) {
+      if (v->edit_->box() != EditMode::Box::None) v->input_.setHudVisible(true);  // the box shows
+      return;
+    }
+    v->act(v->input_.key(*k, down));
   });
   glfwSetFramebufferSizeCallback(window_, [](GLFWwindow* w, int fw, int fh) {
     if (fw > 0 && fh > 0) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->input_.resize(fw, fh);
@@ -211,6 +246,7 @@ void Viewer::idle() {
 
 // One frame: time, input, ray cast if planned, tone map, draw.
 void Viewer::frame(double dt) {
+  syncEdits();
   if (player_ && !player_->done()) {
     // The script's clock is its own (1 / fps a frame); input still turns the view meanwhile.
     for (const StepResult& r : player_->advanceFrame()) {

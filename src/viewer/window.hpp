@@ -4,6 +4,7 @@
 // `occ render` and `occ play`) and shown as a texture, one texel a pixel.
 #pragma once
 
+#include "engine/author/edit_model.hpp"
 #include "engine/play/player.hpp"
 #include "engine/play/script.hpp"
 #include "engine/tour/session.hpp"
@@ -11,6 +12,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -41,6 +43,12 @@ struct ViewerOptions {
   // Measure fps and input-to-frame latency with synthetic drags through the input code path,
   // then print one JSON line and quit.
   bool bench = false;
+
+  // --edit: the editor of the tour file (src/viewer/edit_input.hpp), which outlives the window;
+  // nullptr: no edit mode.
+  TourEditor* editor = nullptr;
+  // --autorotate SPEED: degrees a second for every node (0: off) instead of the tour's own.
+  std::optional<double> autorotate;
 };
 
 // Opens the window and runs until it is closed, Esc, or `frames` frames; 0, or 1 when a script

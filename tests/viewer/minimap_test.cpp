@@ -1,4 +1,4 @@
-// The HUD's mini map layout and the one-node tour of a single map.
+// The HUD's mini map layout and compass heading, and the one-node tour of a single map.
 #include "src/viewer/minimap.hpp"
 #include "src/viewer/tour_source.hpp"
 
@@ -93,3 +93,15 @@ TEST(SingleMap, OpensAMapFileAndRejectsOtherNodes) {
 }
 
 }  // namespace
+
+TEST(Compass, HeadingIsTheViewsYawPlusNorthIn0To360) {
+  EXPECT_EQ(compassHeading(0, 0), 0);
+  EXPECT_EQ(compassHeading(90, 0), 90);      // facing east
+  EXPECT_EQ(compassHeading(-90, 0), 270);    // west
+  EXPECT_EQ(compassHeading(30, -30), 0);     // north set to face this view: north
+  EXPECT_EQ(compassHeading(170, 20), 190);   // past south
+  EXPECT_EQ(compassHeading(-170, -20), 170);
+  EXPECT_EQ(compassHeading(180, 0), 180);
+  EXPECT_EQ(compassHeading(-180, 0), 180);
+  EXPECT_EQ(compassHeading(720 + 45, 0), 45);
+}
