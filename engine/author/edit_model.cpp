@@ -20,9 +20,9 @@ namespace {
 using yaml_patch::Document;
 using yaml_patch::Fields;
 
-double roundAngle(double v) {
-  return std::round(v / kEditAngleStep) * kEditAngleStep;
-}
+// k / 100 by a division, which rounds correctly: the same double as reading the "%.2f" text
+// back (k * 0.01 would not be: 0.01 is not exact).
+double roundAngle(double v) { return std::round(v * 100.0) / 100.0; }
 double roundYaw(double v) {
   return wrapDegrees(roundAngle(wrapDegrees(v)));
 }

@@ -20,7 +20,7 @@
 
 namespace occ {
 
-inline constexpr double kEditAngleStep = 0.01;  // degrees: edits are rounded to this
+inline constexpr double kEditAngleStep = 0.01;  // degrees: edits are rounded to hundredths
 
 // The north that makes a view direction the world's yaw 0: minus the view's yaw, wrapped to
 // (-180, 180] (and rounded to kEditAngleStep).

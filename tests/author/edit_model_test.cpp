@@ -115,13 +115,6 @@ void scriptedEdits(TourEditor& e) {
   ASSERT_EQ(e.moveHotspot(1, 0, -170.5, 2), "");
 }
 
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream b;
-  b << in.rdbuf();
-  return b.str();
-}
-
 void expectSameTour(const Tour& want, const Tour& got) {
   ASSERT_EQ(want.nodes.size(), got.nodes.size());
   for (std::size_t i = 0; i < want.nodes.size(); ++i) {
@@ -162,6 +155,26 @@ TEST(TourEditor, ScriptedEditsChangeOnlyWhatTheyEdit) {
   expectSameTour(e.tour(), back.tour);
   EXPECT_EQ(back.tour.nodes[0].north, -30);
   EXPECT_EQ(back.tour.nodes[2].hotspots[1].text, "Two\nlines");
+}
+
+TEST(TourEditor, AnyAngleSavesAndLoadsBackExactly) {
+  // Hundredths that are not exact in binary (-15.04, -10.01): the edited tour holds the double
+  // its text reads back as, so every save passes its load-back check.
+  TourEditor e(kTour, tourPath(), kNoMaps);
+  ASSERT_EQ(e.addLink(3, -15.04, -10.01, "hall"), "");
+  ASSERT_NO_THROW(e.patchedText());
+  std::uint64_t x = 88172645463325252ull;  // xorshift64
+  auto next = [&] {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    return double(x % 2000000) / 2000000.0;
+  };
+  for (int i = 0; i < 300; ++i) {
+    const double yaw = 360.0 * next() - 180.0, pitch = 160.0 * next() - 80.0;
+    ASSERT_EQ(e.moveHotspot(3, 0, yaw, pitch), "");
+    ASSERT_EQ(e.setStartView(3, Camera{yaw, pitch, 30.0 + 80.0 * next()}), "");
+    ASSERT_EQ(e.setNorth(3, yaw), "");
+    ASSERT_NO_THROW(e.patchedText()) << yaw << " " << pitch;
+  }
 }
 
 TEST(TourEditor, UntouchedLinesStayByteForByte) {
@@ -328,7 +341,7 @@ TEST(TourEditor, SaveWritesAtomicallyAndLints) {
              (dir / "maps" / (std::string(m) + ".exr")).string());
   }
   const fs::path file = dir / "tour.yaml";
-  std::ofstream(file, std::ios::binary) << kTour;
+  test::writeText(file, kTour);
   TourEditor e(file.string());
   ASSERT_EQ(e.addLink(1, 30, 0, "porch"), "");  // porch has no link back to the study
   EXPECT_TRUE(e.modified());
@@ -340,7 +353,7 @@ TEST(TourEditor, SaveWritesAtomicallyAndLints) {
   bool noWayBack = false;
   for (const Diagnostic& d : r.problems) noWayBack |= d.code == "no-way-back";
   EXPECT_TRUE(noWayBack);
-  EXPECT_EQ(readAll(file), e.text());
+  EXPECT_EQ(test::readText(file), e.text());
   // Only the tour file is in the folder: no temporary left.
   int files = 0;
   for (const auto& f : fs::directory_iterator(dir)) files += f.is_regular_file();
