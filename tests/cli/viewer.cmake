@@ -14,7 +14,7 @@ occ_add_gtests(occ_test_viewer viewer)
 add_executable(occ_viewer_png_compare ${CMAKE_CURRENT_SOURCE_DIR}/viewer/png_compare.cpp)
 target_link_libraries(occ_viewer_png_compare PRIVATE OpenImageIO::OpenImageIO)
 set(_view_sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/xvfb_test.sh)
-foreach(mode script hud)
+foreach(mode script hud edit)
   add_test(NAME view.xvfb_${mode}
            COMMAND sh ${_view_sh} ${mode} $<TARGET_FILE:occ> $<TARGET_FILE:occ_viewer_png_compare>
                    ${OCC_TEST_TMP}/view-${mode}

@@ -5,6 +5,8 @@
 #                                         occ play's snapshot of the same view
 #   xvfb_test.sh hud     OCC COMPARE OUT  the HUD and markers really draw: the screenshot with the
 #                                         HUD differs from the one without over a stated area
+#   xvfb_test.sh edit    OCC COMPARE OUT  --edit draws its HUD, leaves an unedited tour as it was,
+#                                         and is a usage error on a map
 #   xvfb_test.sh nodisplay OCC            no display: one line pointing to occ play, exit status 1
 # Exit 77 (CTest SKIP_RETURN_CODE) when xvfb-run is not installed.
 set -u
@@ -48,6 +50,22 @@ case $mode in
       --screenshot "$out/view/plain.png" || exit 1
     # The HUD's text box alone covers more than 10 % of a 320x180 window.
     "$compare" "$out/view/hud.png" "$out/view/plain.png" --min-fraction 0.10
+    ;;
+  edit)
+    # --edit opens the window with the edit mode's HUD (a window more than the plain HUD), and a
+    # run without edits leaves the tour file as it was; --edit on a map is a usage error.
+    mkdir -p "$out/edit" && cp tours/house/tour.yaml "$out/edit/tour.yaml" &&
+      cp -r tours/house/maps "$out/edit/maps" || exit 1
+    xvfb "$occ" view "$out/edit/tour.yaml" --edit --size 320x180 --frames 3 --quality fast \
+      --screenshot "$out/view/edit.png" || { echo "view-test: occ view --edit failed"; exit 1; }
+    xvfb "$occ" view "$out/edit/tour.yaml" --size 320x180 --frames 3 --quality fast \
+      --screenshot "$out/view/hud.png" || exit 1
+    cmp tours/house/tour.yaml "$out/edit/tour.yaml" || { echo "view-test: the tour changed"; exit 1; }
+    # The edit window covers more than 10 % of a 320x180 window.
+    "$compare" "$out/view/edit.png" "$out/view/hud.png" --min-fraction 0.10 || exit 1
+    "$occ" view "$out/edit/maps/hall.exr" --edit --frames 1 >/dev/null 2>&1
+    rc=$?
+    [ "$rc" -eq 2 ] || { echo "view-test: --edit on a map: exit status $rc, expected 2"; exit 1; }
     ;;
   *) echo "xvfb_test.sh: unknown mode $mode"; exit 2 ;;
 esac
