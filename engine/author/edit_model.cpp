@@ -22,7 +22,9 @@ using yaml_patch::Fields;
 
 // k / 100 by a division, which rounds correctly: the same double as reading the "%.2f" text
 // back (k * 0.01 would not be: 0.01 is not exact).
-double roundAngle(double v) { return std::round(v * 100.0) / 100.0; }
+double roundAngle(double v) {
+  return std::round(v * 100.0) / 100.0;
+}
 double roundYaw(double v) {
   return wrapDegrees(roundAngle(wrapDegrees(v)));
 }
@@ -185,18 +187,23 @@ std::string TourEditor::addLink(int node, double yaw, double pitch, const std::s
     return "no node '" + target + "' to link to" + didYouMean(target, ids);
   }
   if (t == node) return "a link from '" + n.id + "' to itself";
-  if (!std::isfinite(yaw) || !std::isfinite(pitch)) return "the direction is not a number";
-  yaw = roundYaw(yaw), pitch = roundAngle(pitch);
-  if (auto e = checkPlace(n, yaw, pitch); !e.empty()) return e;
-  TourNode after = n;
   Hotspot h;
   h.id = uniqueId(n, "to-" + target);
   h.target = target;
   h.targetIndex = t;
-  h.yaw = yaw, h.pitch = pitch;
-  after.hotspots.push_back(h);
+  return add(node, std::move(h), yaw, pitch, "link");
+}
+
+std::string TourEditor::add(int node, Hotspot h, double yaw, double pitch, const char* kind) {
+  const TourNode& n = tour_.nodes[std::size_t(node)];
+  if (!std::isfinite(yaw) || !std::isfinite(pitch)) return "the direction is not a number";
+  h.yaw = roundYaw(yaw), h.pitch = roundAngle(pitch);
+  if (auto e = checkPlace(n, h.yaw, h.pitch); !e.empty()) return e;
+  TourNode after = n;
+  const std::string what = std::string("added ") + kind + " '" + h.id + "' to '" + n.id + "'";
+  after.hotspots.push_back(std::move(h));
   lastHotspot_ = int(after.hotspots.size()) - 1;
-  return commit(node, std::move(after), "added link '" + h.id + "' to '" + n.id + "'", -1, false);
+  return commit(node, std::move(after), what, -1, false);
 }
 
 std::string TourEditor::addInfo(int node, double yaw, double pitch, const std::string& title,
@@ -204,18 +211,11 @@ std::string TourEditor::addInfo(int node, double yaw, double pitch, const std::s
   if (auto e = checkNode(node); !e.empty()) return e;
   const TourNode& n = tour_.nodes[std::size_t(node)];
   if (text.empty()) return "an info hotspot needs a text";
-  if (!std::isfinite(yaw) || !std::isfinite(pitch)) return "the direction is not a number";
-  yaw = roundYaw(yaw), pitch = roundAngle(pitch);
-  if (auto e = checkPlace(n, yaw, pitch); !e.empty()) return e;
-  TourNode after = n;
   Hotspot h;
   h.id = uniqueId(n, slug(title));
   h.title = title;
   h.text = text;
-  h.yaw = yaw, h.pitch = pitch;
-  after.hotspots.push_back(h);
-  lastHotspot_ = int(after.hotspots.size()) - 1;
-  return commit(node, std::move(after), "added info '" + h.id + "' to '" + n.id + "'", -1, false);
+  return add(node, std::move(h), yaw, pitch, "info");
 }
 
 std::string TourEditor::moveHotspot(int node, int hotspot, double yaw, double pitch, bool merge) {

@@ -91,6 +91,7 @@ class TourEditor {
     int hotspot = -1;  // the hotspot a move moved (merge), -1 for other edits
   };
   std::string commit(int node, TourNode after, std::string what, int hotspot, bool merge);
+  std::string add(int node, Hotspot h, double yaw, double pitch, const char* kind);
   std::string checkPlace(const TourNode& n, double yaw, double pitch) const;
   std::string checkNode(int node) const;
   void adopt(std::string text);  // the file's text becomes `text`, loaded as the saved tour

@@ -333,6 +333,40 @@ nodes:
 )");
 }
 
+TEST(TourEditor, FlowNodesDashLinesAndNoFinalNewline) {
+  // A node that is one flow mapping, an item whose '-' stands alone on its line, a file that
+  // ends without a newline: each edit still lands where it belongs and loads back.
+  const char* tour =
+      "occ_tour: 1\n"
+      "nodes:\n"
+      "  - {id: a, map: a.exr, hotspots: [{id: to-b, target: b, yaw: 1, pitch: 2}]}\n"
+      "  -\n"
+      "    id: b\n"
+      "    map: b.exr\n"
+      "    view: {fov: 80}";
+  TourEditor e(tour, tourPath(), kNoMaps);
+  ASSERT_EQ(e.setNorth(0, 10), "");
+  ASSERT_EQ(e.addLink(0, 3, 4, "b"), "");
+  ASSERT_EQ(e.addLink(1, 5, 6, "a"), "");
+  ASSERT_EQ(e.setStartView(1, Camera{7, 8, 80}), "");
+  EXPECT_EQ(e.patchedText(),
+            "occ_tour: 1\n"
+            "nodes:\n"
+            "  - {id: a, map: a.exr, hotspots: [{id: to-b, target: b, yaw: 1, pitch: 2}, "
+            "{id: \"to-b-2\", target: \"b\", yaw: 3, pitch: 4}], north: -10}\n"
+            "  -\n"
+            "    id: b\n"
+            "    map: b.exr\n"
+            "    view: {fov: 80, yaw: 7, pitch: 8}\n"
+            "    hotspots:\n"
+            "      - {id: \"to-a\", target: \"a\", yaw: 5, pitch: 6}\n");
+  ASSERT_EQ(e.deleteHotspot(0, 0), "");
+  ASSERT_EQ(e.deleteHotspot(0, 0), "");
+  EXPECT_NE(e.patchedText().find("  - {id: a, map: a.exr, hotspots: [], north: -10}\n"),
+            std::string::npos)
+      << e.patchedText();
+}
+
 TEST(TourEditor, SaveWritesAtomicallyAndLints) {
   const fs::path dir = test::scratchDir("author-edit");
   for (const char* m : {"hall", "study", "porch", "attic"}) {
