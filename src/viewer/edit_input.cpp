@@ -144,8 +144,11 @@ void EditMode::closeBox() {
 
 bool EditMode::mouseButton(bool down, double x, double y, double time) {
   cursorX_ = x, cursorY_ = y, cursorKnown_ = true;
+  // While a box waits for its answer the view is not clicked: following a link now would put
+  // the new hotspot into another node.
+  if (box_ != Box::None) return true;
   if (down) {
-    pressHotspot_ = box_ == Box::None && !session_.inTransition() ? session_.pick(x, y) : -1;
+    pressHotspot_ = !session_.inTransition() ? session_.pick(x, y) : -1;
     dragging_ = false;
     pressX_ = x, pressY_ = y, pressTime_ = time;
     return pressHotspot_ >= 0;

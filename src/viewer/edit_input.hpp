@@ -31,7 +31,8 @@ class EditMode {
   bool key(Key k, bool down);
   // The left button and the cursor (frame pixels). A press on a hotspot and a drag move the
   // hotspot (true: taken, the view does not turn); a press and release without a drag is a click
-  // as without the edit mode (the release returns false, so the viewer gets it).
+  // as without the edit mode (the release returns false, so the viewer gets it). While a box is
+  // open the buttons are taken (the view is not clicked).
   bool mouseButton(bool down, double x, double y, double time);
   bool mouseMove(double x, double y, double time);
 

@@ -86,6 +86,17 @@ TEST_F(Edit, ALinkAtTheCursorWithItsTargetFromTheList) {
   EXPECT_EQ(edit->revision(), 1);
 }
 
+TEST_F(Edit, WhileABoxIsOpenAClickOnALinkDoesNotFollowIt) {
+  edit->mouseMove(100, 100, 0.0);
+  press(Key::AddLink);
+  const Vec2d p = rig->pixelOf(0);
+  EXPECT_TRUE(edit->mouseButton(true, p.x, p.y, 0.1));
+  EXPECT_TRUE(edit->mouseButton(false, p.x, p.y, 0.15));
+  EXPECT_EQ(rig->session->currentNode(), 0);
+  edit->chooseTarget(1);  // the link goes into the hall, where L was pressed
+  EXPECT_EQ(hall().hotspots.size(), 3u);
+}
+
 TEST_F(Edit, WhileABoxIsOpenEveryKeyGoesToIt) {
   EXPECT_TRUE(press(Key::AddInfo));
   EXPECT_EQ(edit->box(), EditMode::Box::Info);
