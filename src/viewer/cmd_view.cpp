@@ -144,7 +144,8 @@ occ::cli::Register reg{
        auto autorotate =
            app.add_option("--autorotate", a->autorotate,
                           "Turn the view by itself when idle, SPEED degrees a second (default 5; "
-                          "0: never) for every node, instead of the tour's own autorotate")
+                          "0: never) for every node, instead of the tour's own autorotate "
+                          "(without SPEED: give it after TOUR)")
                ->expected(0, 1)
                ->check(CLI::Range(-360.0, 360.0));
        return [a, size, quality, autorotate] {
