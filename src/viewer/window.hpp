@@ -4,6 +4,7 @@
 // `occ render` and `occ play`) and shown as a texture, one texel a pixel.
 #pragma once
 
+#include "engine/author/edit_model.hpp"
 #include "engine/play/player.hpp"
 #include "engine/play/script.hpp"
 #include "engine/tour/session.hpp"
@@ -12,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -46,6 +48,12 @@ struct ViewerOptions {
   // "auto" (the GPU on a hardware OpenGL renderer, the CPU on a software one such as llvmpipe).
   std::string renderer = "auto";
   std::int64_t gpuMemoryBytes = std::int64_t(1) << 30;  // the GPU path's map textures at most
+
+  // --edit: the editor of the tour file (src/viewer/edit_input.hpp), which outlives the window;
+  // nullptr: no edit mode.
+  TourEditor* editor = nullptr;
+  // --autorotate SPEED: degrees a second for every node (0: off) instead of the tour's own.
+  std::optional<double> autorotate;
 };
 
 // Opens the window and runs until it is closed, Esc, or `frames` frames; 0, or 1 when a script
