@@ -22,6 +22,7 @@ struct Options {
   double delta = 0;
   int width = 0;
   int tile = occ::kDefaultTileSize;
+  int guard = occ::kRenderGuard;
   std::string pixelType = "auto";
   std::string negatives = "keep";
   double hfov = 0, vfov = 0;
@@ -51,6 +52,24 @@ occ::cli::Register reg{
            ->excludes(d);
        app.add_option("--tile", o->tile, "Tile side in texels: 16, 32, ..., 4096")
            ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096}))
+           ->capture_default_str();
+       // Every level of a map file has the band the ray caster reads its tiles with (bilinear
+       // and bicubic taps up to 2 texels beyond a part, coarser levels through the same band;
+       // docs/map-format.md): a map with another band would have to be rebuilt whole when
+       // opened, which is what tiles avoid. So only that value is accepted, and any other is
+       // refused with the reason rather than silently changed.
+       app.add_option("--guard", o->guard,
+                      "Guard band in texels: 4, the band of every level of a map file (for a "
+                      "W x W/2 latlong image for other tools, crop 4 texels off every side of "
+                      "part 0)")
+           ->check([](const std::string& v) -> std::string {
+             if (v == std::to_string(occ::kRenderGuard)) return {};
+             return "a map file's levels all have a guard band of " +
+                    std::to_string(occ::kRenderGuard) +
+                    " texels, which the ray caster reads tiles with (taps up to 2 texels beyond "
+                    "a part, coarser levels alike); another band cannot be streamed. For a "
+                    "W x W/2 latlong image, crop 4 texels off every side of part 0";
+           })
            ->capture_default_str();
        app.add_option("--pixel-type", o->pixelType,
                       "half, float, or auto: half when the data fits half's range and precision")

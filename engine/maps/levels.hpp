@@ -1,9 +1,16 @@
 // The mip levels of a map, shared by the ray caster's in-memory maps and the tiled map files so
 // that both hold the same texels: level 0 is the map with guard kRenderGuard; level k + 1 is the
 // same layout at twice level k's delta (its own full guard band, so taps near a part's edge never
-// mix parts at any level), each texel the mean of four bilinear taps of level k at the directions
-// of its four quarter-texel centres (a 2 x 2 box filter that works for every layout without
-// knowing its packing). Levels stop once a level's texels are coarser than kCoarsestLevelDelta.
+// mix parts at any level). Each texel of level k + 1 is the mean of four bilinear taps of level k
+// at its four quarter-texel centres carried to level k through the part's own parametrisation
+// (the same part, the same local coordinates: every layout's pixel coordinates are affine in its
+// parts' parameters), a 2 x 2 box filter that is separable and costs a few multiply-adds a
+// texel. The guard band and the redundant region hold their direction's radiance in both
+// levels, so this is the radiance of the quarter-texel directions wherever the part's
+// parametrisation owns them. The outer guard texels, whose taps would need texels beyond level
+// k's band (two a side), take the four taps at their quarter-texel directions through
+// Layout::toPixel instead. Levels stop once a level's texels are coarser than
+// kCoarsestLevelDelta.
 #pragma once
 
 #include "engine/maps/env_map.hpp"
@@ -21,7 +28,8 @@ inline constexpr double kCoarsestLevelDelta = 0.2;
 std::vector<Layout> levelLayouts(const Layout& base);
 
 // The next coarser level of `finer` (any layout, guard >= 1): layout
-// Layout::fromDelta(kind, 2 * delta, finer.layout.guard()). Parallel; meta is copied.
+// Layout::fromDelta(kind, 2 * delta, finer.layout.guard()). Parallel and deterministic (the same
+// texels whatever the thread count); meta is copied.
 EnvMap nextLevel(const EnvMap& finer);
 
 }  // namespace occ

@@ -154,6 +154,12 @@ TEST(CliConvert, UsageErrorsExitTwo) {
   EXPECT_EQ(occ("convert a.exr b.exr --tile 8192").status, 2);
   EXPECT_EQ(occ("convert a.exr b.exr --memory 100 --max-memory 1").status, 2);
   EXPECT_EQ(occ("info a.exr --memory 0").status, 2);
+  // Every level of a map file has guard 4: another band is refused with the reason.
+  const CmdResult guard = occ("convert a.exr b.exr --guard 0");
+  EXPECT_EQ(guard.status, 2);
+  EXPECT_NE(guard.err.find("--guard: a map file's levels all have a guard band of 4 texels"),
+            std::string::npos)
+      << guard.err;
 }
 
 // The budget: each whole image convert holds must fit --memory (MiB), or --max-memory (GiB).
@@ -176,7 +182,8 @@ TEST(CliConvert, MemoryBudget) {
 TEST(CliConvert, TiledMapsAndTheirBadFiles) {
   const std::string in = test::tmpPath("pano.exr"), out = test::tmpPath("oct.exr");
   writeImage(in, 256, 128, 3, OIIO::TypeDesc::FLOAT, gradient(256, 128, 3, 2.0f));
-  const CmdResult r = occ("convert " + q(in) + " " + q(out) + " --layout octahedral --tile 32");
+  const CmdResult r =
+      occ("convert " + q(in) + " " + q(out) + " --layout octahedral --tile 32 --guard 4");
   ASSERT_EQ(r.status, 0) << r.err;
   const MapHeader h = readMapHeader(out);
   const std::vector<Layout> levels = levelLayouts(h.layout);
