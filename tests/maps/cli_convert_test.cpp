@@ -112,6 +112,15 @@ TEST(CliConvert, BadInputsFailWithOneLineNamingTheFileAndNoOutput) {
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   expectFailure(occ("convert " + q(cut) + " " + q(out)), cut, out, "truncated");
 
+  // A failed conversion over an existing map leaves that map as it was, byte for byte.
+  const std::string kept = test::tmpPath("kept.exr");
+  ASSERT_EQ(occ("convert " + q(whole) + " " + q(kept)).status, 0);
+  const std::string keptBytes = test::readBytes(kept);
+  expectFailure(occ("convert " + q(cut) + " " + q(kept)), cut, "", "truncated");
+  EXPECT_EQ(test::readBytes(kept), keptBytes);
+  for (const auto& e : fs::directory_iterator(fs::path(kept).parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+
   const std::string good = test::tmpPath("good.exr");
   writeImage(good, 64, 32, 3, OIIO::TypeDesc::FLOAT, gradient(64, 32, 3, 1.0f));
   const auto before = fs::file_size(good);
