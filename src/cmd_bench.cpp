@@ -6,6 +6,7 @@
 #include "engine/render/raycaster.hpp"
 #include "engine/scene/scene.hpp"
 #include "src/cli.hpp"
+#include "src/cli_bench_stream.hpp"
 
 #include <tbb/task_arena.h>
 
@@ -34,7 +35,7 @@ namespace fs = std::filesystem;
 struct Args {
   bool quick = false, noPlot = false;
   std::string out = "bench-out", scene = "tours/house/scene.yaml", viewpoint = "hall";
-  int threads = 0, frames = 0;
+  int threads = 0, frames = 0, streamWidth = 4096;
 };
 
 int run(const Args& a);
@@ -57,6 +58,11 @@ occ::cli::Register reg{
        app.add_option("--frames", a->frames, "Timed frames per measurement (default 20, quick 5)")
            ->check(CLI::Range(1, 10000));
        app.add_flag("--no-plot", a->noPlot, "Do not call tools/plot_trade.py");
+       app.add_option("--stream-width", a->streamWidth,
+                      "Width of the synthetic cross map of the flat-vs-streamed warm frames "
+                      "(0: only the house's map)")
+           ->capture_default_str()
+           ->check(CLI::Range(0, 16384));
        return [a] { return run(*a); };
      }}};
 
@@ -232,6 +238,27 @@ int run(const Args& a) {
                 "target >= 2.5)\n\n",
                 threads, 0.96 / occMs * 1e3, occMs, plainMs / occMs, plainMs, occMs / dupMs,
                 dupMs);
+  }
+
+  // ---- Warm frames: flat vs streamed, side by side ----
+  {
+    const int n = std::max(frames, 10);
+    occ::cli::benchStreamedVsFlat(crossMap, "cross 2048 (" + a.viewpoint + ")", 1200, 800,
+                                  threads, n);
+    if (a.streamWidth > 0) {
+      // Hashed texels: the content does not change the cost of a frame, the map's size does.
+      occ::EnvMap big = occ::allocateEnvMap(
+          occ::Layout::fromWidth(occ::LayoutKind::Cross, a.streamWidth, occ::kRenderGuard),
+          occ::Fill::None);
+      std::uint32_t hash = 12345;
+      for (float& v : big.rgb) {
+        hash = hash * 1664525u + 1013904223u;
+        v = 0.25f + float(hash >> 8) / float(1 << 24);
+      }
+      occ::cli::benchStreamedVsFlat(std::move(big),
+                                    "synthetic cross " + std::to_string(a.streamWidth), 1200, 800,
+                                    threads, n);
+    }
   }
 
   std::fflush(stdout);

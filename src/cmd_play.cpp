@@ -4,6 +4,7 @@
 #include "engine/play/player.hpp"
 #include "engine/tour/build.hpp"
 #include "src/cli.hpp"
+#include "src/cli_memory.hpp"
 #include "src/cli_picture.hpp"
 #include "src/cli_progress.hpp"
 
@@ -17,7 +18,8 @@ namespace {
 
 struct Options {
   std::string script, out, quality, contactSheet;
-  int threads = 0;
+  int threads = 0, stream = -1;
+  std::int64_t memoryMib = occ::kDefaultCacheBytes >> 20;
   bool quiet = false, updateGoldens = false;
 };
 
@@ -37,6 +39,12 @@ occ::cli::Register reg{
        app.add_option("--threads", o->threads, "Render threads (0 = all cores)")
            ->check(CLI::Range(0, 1024))
            ->capture_default_str();
+       occ::cli::addMemoryOption(app, o->memoryMib);
+       app.add_option("--stream", o->stream,
+                      "Stream as the viewer does: frames never wait for tiles (what is missing is "
+                      "drawn coarser) and at most N tile reads complete after each frame, in a "
+                      "fixed order (reproducible); default: every frame waits for its tiles")
+           ->check(CLI::Range(0, 1 << 20));
        app.add_option("--contact-sheet", o->contactSheet,
                       "Also write every snapshot laid out in one PNG");
        app.add_flag("--quiet,-q", o->quiet, "Print failures only");
@@ -108,12 +116,16 @@ int run(const Options& o) {
 
   std::unique_ptr<occ::Playback> playback;
   try {
-    playback = occ::openPlayback(script);
+    occ::PlaybackOptions pbo;
+    pbo.memoryBytes = o.memoryMib << 20;
+    pbo.streamTiles = o.stream;
+    playback = occ::openPlayback(script, pbo);
   } catch (const occ::PlayError& e) {
     std::cerr << e.what() << "\n";
     return 1;
   }
-  for (const auto& d : occ::builtMapDiagnostics(*playback->tour, occ::Severity::Warning)) std::cerr << d.str() << "\n";
+  for (const auto& d : occ::builtMapDiagnostics(*playback->tour, occ::Severity::Warning))
+    std::cerr << d.str() << "\n";
   occ::PlayOptions po;
   po.outDir = o.out;
   if (!o.quality.empty()) po.quality = o.quality;
@@ -126,7 +138,8 @@ int run(const Options& o) {
   int failed = 0, frames = 0;
   double renderSeconds = 0.0, renderCpu = 0.0;
   int recordFrames = 0;
-  double recordSeconds = 0.0;
+  double recordSeconds = 0.0, tileWait = 0.0;
+  std::int64_t tilesRead = 0;
   const auto t0 = std::chrono::steady_clock::now();
   while (!player.done()) {
     const occ::Step& step = script.steps[player.nextStep()];
@@ -141,8 +154,12 @@ int run(const Options& o) {
     } else {
       r = player.runStep();
     }
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
     frames += r.framesRendered;
+    tilesRead += r.tilesRead;
+    tileWait += r.tileWaitSeconds;
+    for (const auto& w : r.warnings) std::cerr << "occ play: warning: " << w << "\n";
     renderSeconds += r.renderSeconds;
     renderCpu += r.renderCpuSeconds;
     if (isRecord) recordFrames += r.framesRendered, recordSeconds += secs;
@@ -174,16 +191,18 @@ int run(const Options& o) {
       std::snprintf(buf, sizeof buf, fmt, v...);
       return std::string(buf);
     };
-    std::string line = script.file + ": " + std::to_string(n) + (n == 1 ? " step, " : " steps, ") +
-                       std::to_string(failed) + " failed; " +
-                       f("%d frame%s at %dx%d, quality %s", frames, frames == 1 ? "" : "s",
-                         script.width, script.height,
-                         o.quality.empty() ? script.quality.c_str() : o.quality.c_str());
+    std::string line =
+        script.file + ": " + std::to_string(n) + (n == 1 ? " step, " : " steps, ") +
+        std::to_string(failed) + " failed; " +
+        f("%d frame%s at %dx%d, quality %s", frames, frames == 1 ? "" : "s", script.width,
+          script.height, o.quality.empty() ? script.quality.c_str() : o.quality.c_str());
     if (frames > 0 && renderSeconds > 0.0)
       line += f(": rendering %.1f frames/s (%.1f frames per CPU-second)", frames / renderSeconds,
                 renderCpu > 0.0 ? frames / renderCpu : 0.0);
     if (recordFrames > 0 && recordSeconds > 0.0)
       line += f(", recording %.1f frames/s with file writes", recordFrames / recordSeconds);
+    line += f("; %lld tiles read, %.3f s waiting for tiles", static_cast<long long>(tilesRead),
+              tileWait);
     line += f("; %.2f s in all", total);
     std::cout << line << "\n";
   }

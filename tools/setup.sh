@@ -7,7 +7,9 @@
 #   tools/setup.sh            set up and build
 #   tools/setup.sh demo       ... then play the demo house tour (recording + contact sheet in out/)
 #   tools/setup.sh test       ... then run the test suite (CTest)
-#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there
+#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there,
+#                             and build-tsan/ (ThreadSanitizer) for the tile cache's and the
+#                             streaming tests only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -76,6 +78,20 @@ configure_and_build() {  # DIR [cmake args...]
   if [ "$warnings" -gt 0 ]; then log "$warnings compiler warnings (see $dir/build.log)"; fi
 }
 
+configure_and_build_targets() {  # DIR "TARGETS" [cmake args...]: only these targets
+  local dir=$1 targets=$2; shift 2
+  if [ ! -f "$dir/CMakeCache.txt" ]; then
+    log "configuring $dir"
+    cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache "$@" >/dev/null
+  fi
+  log "building $targets in $dir"
+  # shellcheck disable=SC2086
+  if ! cmake --build "$dir" -j "$JOBS" --target $targets >"$dir/build.log" 2>&1; then
+    grep -E "error|Error" "$dir/build.log" | head -40 >&2
+    log "build failed: see $dir/build.log"; exit 1
+  fi
+}
+
 configure_and_build build -DCMAKE_BUILD_TYPE=Release
 
 case "$ACTION" in
@@ -97,6 +113,18 @@ case "$ACTION" in
     cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
       LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp:print_suppressions=0" \
       ctest --output-on-failure -j "$JOBS" --timeout 900
+    cd "$ROOT"
+    # ThreadSanitizer over what shares memory between threads by design: the tile cache (its
+    # decoders, publication under the frame lock), streamed frames and the node cache's
+    # background opens. Only the three test binaries that hold those tests are built; no viewer.
+    configure_and_build_targets build-tsan "occ_test_maps occ_test_render occ_test_tour" \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+      -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
+      -DOCC_BUILD_VIEWER=OFF
+    export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$ROOT/tests/tsan.supp"
+    build-tsan/tests/occ_test_maps --gtest_filter='TileCache.*:TileUse.*:TiledMap.*:-TiledMapBench.*'
+    build-tsan/tests/occ_test_render --gtest_filter='StreamedMap.*:StreamedMapStress.*'
+    build-tsan/tests/occ_test_tour --gtest_filter='NodeCache.*:Session*.*:TourScale.*'
     ;;
   *) log "unknown action '$ACTION' (build | demo | test | sanitize)"; exit 2 ;;
 esac

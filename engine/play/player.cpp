@@ -22,7 +22,7 @@ std::string fmt1(double v) {
 
 }  // namespace
 
-std::unique_ptr<Playback> openPlayback(const Script& script) {
+std::unique_ptr<Playback> openPlayback(const Script& script, const PlaybackOptions& po) {
   TourLoad t = loadTour(script.tour);
   if (!t.ok()) {
     std::vector<Diagnostic> errors;
@@ -46,13 +46,21 @@ std::unique_ptr<Playback> openPlayback(const Script& script) {
   p->tour = std::make_shared<const Tour>(std::move(t.tour));
   // No background prefetch: the player waits for every map it shows anyway, so prefetching the
   // neighbours would only load maps a script may never look at, competing for the cores.
+  p->tiles = std::make_unique<TileCache>(po.memoryBytes);
   NodeCacheOptions co;
   co.background = false;
+  co.budgetBytes = po.memoryBytes;
+  co.tiles = p->tiles.get();
   p->cache = std::make_unique<NodeCache>(*p->tour, co);
   SessionOptions so;
   so.width = script.width;
   so.height = script.height;
   so.waitForTarget = true;
+  if (po.streamTiles >= 0) {
+    so.waitForTiles = false;
+    so.publishPerFrame = po.streamTiles;
+    so.publishInOrder = true;
+  }
   p->session = std::make_unique<Session>(p->tour, *p->cache, so);
   return p;
 }
@@ -97,6 +105,9 @@ bool Player::renderNow(StepResult& r) {
   const SessionRenderInfo info = session_.render(render_, frame_);
   r.renderSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.renderCpuSeconds += double(std::clock() - c0) / CLOCKS_PER_SEC;
+  r.tilesRead += info.tilesRead;
+  r.tileWaitSeconds += info.tileWaitSeconds;
+  for (const auto& e : info.tileErrors) r.warnings.push_back(e);
   if (info.mapMissing) {
     std::string why;
     for (const auto& l : session_.layers())

@@ -39,7 +39,8 @@ struct PlayOptions {
   std::string outDir;                  // snapshots and recordings; empty: the script's folder
   std::optional<std::string> quality;  // overrides the script's (occ::qualityPreset names)
   int threads = 0;                     // render threads, 0 = all cores
-  // expect_image writes the frame as its golden (EXR) instead of comparing (tools/update_goldens.sh).
+  // expect_image writes the frame as its golden (EXR) instead of comparing
+  // (tools/update_goldens.sh).
   bool updateGoldens = false;
 };
 
@@ -63,6 +64,12 @@ struct StepResult {
   // with other work, frames per CPU-second still measures the renderer.
   double renderCpuSeconds = 0.0;
   double time = 0.0;  // playback time when the step ended
+  // Tiles read for this step's frames and the seconds spent waiting for them (0 when streaming:
+  // the frames never wait).
+  std::int64_t tilesRead = 0;
+  double tileWaitSeconds = 0.0;
+  // Streaming: tiles that failed to decode (drawn coarser), each reported once.
+  std::vector<std::string> warnings;
 };
 
 // A snapshot kept for a contact sheet: tone-mapped 8-bit sRGB, as the PNG would show it.
@@ -73,16 +80,23 @@ struct SnapshotImage {
   std::vector<std::uint8_t> rgb8;
 };
 
-// The tour, node cache and session a script plays in.
+// The tour, tile cache, node cache and session a script plays in.
 struct Playback {
   std::shared_ptr<const Tour> tour;
+  std::unique_ptr<TileCache> tiles;
   std::unique_ptr<NodeCache> cache;
   std::unique_ptr<Session> session;
 };
+struct PlaybackOptions {
+  std::int64_t memoryBytes = kDefaultCacheBytes;  // the tile cache's budget (and the node cache's)
+  // Negative: every frame waits for its tiles (deterministic, the default). N >= 0: frames never
+  // wait, and at most N tile reads complete after each, in a fixed order (reproducible).
+  int streamTiles = -1;
+};
 // Loads the script's tour, checks every map's header (so a missing or corrupt map fails before
 // the first step) and starts a session of the script's size. The cache has no background
-// thread: maps load when first shown. Throws PlayError.
-std::unique_ptr<Playback> openPlayback(const Script& script);
+// thread: maps open when first shown. Throws PlayError.
+std::unique_ptr<Playback> openPlayback(const Script& script, const PlaybackOptions& options = {});
 
 class Player {
  public:

@@ -1,7 +1,9 @@
 #include "engine/tour/node_cache.hpp"
 
 #include "engine/diag/format.hpp"
+#include "engine/maps/levels.hpp"
 #include "engine/maps/map_file.hpp"
+#include "engine/maps/tiled_map.hpp"
 #include "engine/tour/tour.hpp"
 
 #include <algorithm>
@@ -11,11 +13,16 @@ namespace occ {
 
 const char* nodeStatusName(NodeStatus s) {
   switch (s) {
-    case NodeStatus::Absent: return "absent";
-    case NodeStatus::Queued: return "queued";
-    case NodeStatus::Loading: return "loading";
-    case NodeStatus::Ready: return "ready";
-    case NodeStatus::Failed: return "failed";
+    case NodeStatus::Absent:
+      return "absent";
+    case NodeStatus::Queued:
+      return "queued";
+    case NodeStatus::Loading:
+      return "loading";
+    case NodeStatus::Ready:
+      return "ready";
+    case NodeStatus::Failed:
+      return "failed";
   }
   return "absent";
 }
@@ -32,12 +39,30 @@ std::int64_t loadPeakBytesEstimate(const Layout& layout) {
   return layout.texelCount() * 12 + renderMapBytesEstimate(layout);
 }
 
+std::int64_t memorySourceBytes(const Layout& layout) {
+  std::int64_t b = 0;
+  for (const Layout& l : levelLayouts(layout.withGuard(kRenderGuard))) b += l.texelCount() * 12;
+  return b;
+}
+
+namespace {
+// A tiled map held open: its headers and part tables, the page tables (4 bytes a tile).
+constexpr std::int64_t kTiledMapBytes = 64 << 10;
+}  // namespace
+
 MapSource fileMapSource() {
   MapSource s;
   s.estimateBytes = [](const std::string& path) {
-    return loadPeakBytesEstimate(readMapHeader(path).layout);
+    const MapHeader h = readMapHeader(path);
+    return h.tiled ? kTiledMapBytes : loadPeakBytesEstimate(h.layout);
   };
-  s.load = [](const std::string& path) { return readMap(path); };
+  s.open = [](const std::string& path) {
+    const MapHeader h = readMapHeader(path);
+    OpenedMap m;
+    m.tiles = openTileSource(path);
+    m.memoryBytes = h.tiled ? kTiledMapBytes : memorySourceBytes(m.tiles->levels().front().layout);
+    return m;
+  };
   return s;
 }
 
@@ -58,10 +83,15 @@ NodeCache::NodeCache(const Tour& tour, NodeCacheOptions options)
 
 NodeCache::NodeCache(std::vector<std::string> mapPaths, NodeCacheOptions options)
     : options_(std::move(options)), paths_(std::move(mapPaths)) {
-  if (!options_.source.estimateBytes || !options_.source.load) {
+  if (!options_.source.estimateBytes || (!options_.source.load && !options_.source.open)) {
     const MapSource f = fileMapSource();
     if (!options_.source.estimateBytes) options_.source.estimateBytes = f.estimateBytes;
-    if (!options_.source.load) options_.source.load = f.load;
+    if (!options_.source.load && !options_.source.open) options_.source.open = f.open;
+  }
+  tiles_ = options_.tiles;
+  if (!tiles_) {
+    ownTiles_ = std::make_unique<TileCache>(kDefaultCacheBytes);
+    tiles_ = ownTiles_.get();
   }
   std::map<std::string, int> byPath;
   for (const auto& p : paths_) {
@@ -94,7 +124,9 @@ int NodeCache::entryOf(int node) const {
   return nodeEntry_[node];
 }
 
-void NodeCache::touch(Entry& e) { e.lastUse = ++tick_; }
+void NodeCache::touch(Entry& e) {
+  e.lastUse = ++tick_;
+}
 
 bool NodeCache::reserve(std::unique_lock<std::mutex>&, std::int64_t bytes, int forEntry,
                         bool demand) {
@@ -164,9 +196,19 @@ void NodeCache::load(std::unique_lock<std::mutex>& lock, int idx, bool demand) {
   e.bytes = need;
   stats_.peakMemoryBytes = std::max(stats_.peakMemoryBytes, used_);
   lock.unlock();
-  std::shared_ptr<const RenderMap> map;
+  std::shared_ptr<const StreamedMap> map;
+  std::int64_t held = 0;
   try {
-    map = RenderMap::prepare(options_.source.load(path));
+    OpenedMap m;
+    if (options_.source.open) {
+      m = options_.source.open(path);
+    } else {
+      EnvMap env = options_.source.load(path);
+      m.memoryBytes = memorySourceBytes(env.layout);
+      m.tiles = memoryTileSource(std::move(env), tiles_->tileSize());
+    }
+    map = tiles_->open(m.tiles);  // reads the coarse levels, which stay resident
+    held = m.memoryBytes;
   } catch (const std::exception& x) {
     err = x.what();
     if (err.empty()) err = path + ": map failed to load";
@@ -180,7 +222,7 @@ void NodeCache::load(std::unique_lock<std::mutex>& lock, int idx, bool demand) {
     e.error = err;
   } else {
     e.map = std::move(map);
-    e.bytes = e.map->memoryBytes();
+    e.bytes = held;
     used_ += e.bytes;
     e.status = NodeStatus::Ready;
     e.loadedByPrefetch = !demand;
@@ -211,7 +253,7 @@ void NodeCache::worker() {
   }
 }
 
-std::shared_ptr<const RenderMap> NodeCache::get(int node) {
+std::shared_ptr<const StreamedMap> NodeCache::get(int node) {
   std::lock_guard<std::mutex> lock(mutex_);
   Entry& e = entries_[entryOf(node)];
   if (e.status == NodeStatus::Ready) {
@@ -227,7 +269,7 @@ std::shared_ptr<const RenderMap> NodeCache::get(int node) {
   return nullptr;
 }
 
-std::shared_ptr<const RenderMap> NodeCache::wait(int node) {
+std::shared_ptr<const StreamedMap> NodeCache::wait(int node) {
   std::unique_lock<std::mutex> lock(mutex_);
   const int idx = entryOf(node);
   Entry& e = entries_[idx];

@@ -1,6 +1,7 @@
 #include "engine/tour/session.hpp"
 
 #include "engine/diag/suggest.hpp"
+#include "engine/render/streamed_render.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -42,8 +43,7 @@ Vec3d hotspotDirection(const Hotspot& h) {
 
 Session::Session(std::shared_ptr<const Tour> tour, NodeCache& cache, SessionOptions options)
     : tour_(std::move(tour)), cache_(cache), options_(options) {
-  if (!tour_ || tour_->nodes.empty())
-    throw std::invalid_argument("session: the tour has no nodes");
+  if (!tour_ || tour_->nodes.empty()) throw std::invalid_argument("session: the tour has no nodes");
   if (cache_.size() != int(tour_->nodes.size()))
     throw std::invalid_argument("session: the node cache has " + std::to_string(cache_.size()) +
                                 " nodes, the tour " + std::to_string(tour_->nodes.size()));
@@ -55,12 +55,15 @@ Session::Session(std::shared_ptr<const Tour> tour, NodeCache& cache, SessionOpti
   updateCache();
 }
 
-Camera Session::limited(int n, const Camera& c) const { return applyLimits(c, limitsOf(n)); }
+Camera Session::limited(int n, const Camera& c) const {
+  return applyLimits(c, limitsOf(n));
+}
 
 TransitionFrame Session::frameNow() const {
   if (!transition_) return {1.0, 1.0, 0.0, 1.0};
-  return evaluateTransition(transition_->spec.type,
-                            occ::transitionProgress(transition_->elapsed, transition_->spec.duration));
+  return evaluateTransition(
+      transition_->spec.type,
+      occ::transitionProgress(transition_->elapsed, transition_->spec.duration));
 }
 
 double Session::transitionProgress() const {
@@ -84,7 +87,9 @@ Camera Session::displayed(const View& v, const TransitionFrame& f, bool isTarget
   return applyLimits(c, transitionLimits(limitsOf(v.node)));
 }
 
-Camera Session::displayedTargetCamera() const { return displayed(target_, frameNow(), true); }
+Camera Session::displayedTargetCamera() const {
+  return displayed(target_, frameNow(), true);
+}
 
 std::vector<SessionLayer> Session::layers() const {
   std::vector<SessionLayer> out;
@@ -194,7 +199,7 @@ bool Session::follow(const std::string& hotspotId) {
   return true;
 }
 
-void Session::followIndex(int i) {
+Camera Session::arrivalCamera(int i) const {
   const TourNode& from = node();
   const Hotspot& h = from.hotspots[i];
   const TourNode& to = tour_->nodes[h.targetIndex];
@@ -207,8 +212,15 @@ void Session::followIndex(int i) {
   if (h.targetView.yaw) arrival.yaw = *h.targetView.yaw;
   if (h.targetView.pitch) arrival.pitch = *h.targetView.pitch;
   if (h.targetView.fov) arrival.fov = *h.targetView.fov;
+  return limited(h.targetIndex, arrival);
+}
+
+void Session::followIndex(int i) {
+  const TourNode& from = node();
+  const Hotspot& h = from.hotspots[i];
+  const TourNode& to = tour_->nodes[h.targetIndex];
   selected_ = -1;
-  startTransition(h.targetIndex, limited(h.targetIndex, arrival), h.transition.value_or(to.transition),
+  startTransition(h.targetIndex, arrivalCamera(i), h.transition.value_or(to.transition),
                   std::make_pair(h.yaw + from.north, h.pitch));
 }
 
@@ -238,10 +250,9 @@ void Session::startTransition(int target, const Camera& arrival, const Transitio
     for (const auto& l : layers())
       if (l.weight > 1e-9) t.sources.push_back({{l.node, l.camera}, l.weight});
     while (int(t.sources.size()) > options_.maxLayers - 1) {
-      auto faintest = std::min_element(t.sources.begin(), t.sources.end(),
-                                       [](const SourceLayer& a, const SourceLayer& b) {
-                                         return a.weight < b.weight;
-                                       });
+      auto faintest = std::min_element(
+          t.sources.begin(), t.sources.end(),
+          [](const SourceLayer& a, const SourceLayer& b) { return a.weight < b.weight; });
       t.sources.erase(faintest);
     }
     double sum = 0.0;
@@ -311,8 +322,7 @@ std::vector<HotspotOnScreen> Session::hotspotsOnScreen() const {
   const auto& hs = node().hotspots;
   for (int i = 0; i < int(hs.size()); ++i) {
     const auto p = projectToPixel(cam, options_.width, options_.height, hotspotDirection(hs[i]));
-    if (!p || p->x < 0.0 || p->y < 0.0 || p->x > options_.width || p->y > options_.height)
-      continue;
+    if (!p || p->x < 0.0 || p->y < 0.0 || p->x > options_.width || p->y > options_.height) continue;
     out.push_back({i, hs[i].id, p->x, p->y, hs[i].isLink()});
   }
   return out;
@@ -321,21 +331,59 @@ std::vector<HotspotOnScreen> Session::hotspotsOnScreen() const {
 std::string Session::status() const {
   const TourNode& n = node();
   switch (cache_.status(target_.node)) {
-    case NodeStatus::Ready: return "";
-    case NodeStatus::Failed: return n.id + ": map failed to load: " + cache_.error(target_.node);
-    default: return "loading " + n.id + "...";
+    case NodeStatus::Ready:
+      return tileError_;
+    case NodeStatus::Failed:
+      return n.id + ": map failed to load: " + cache_.error(target_.node);
+    default:
+      return "loading " + n.id + "...";
   }
 }
 
 // ---- Output ---------------------------------------------------------------------------------
 
+TileUse& Session::use(std::size_t k) {
+  while (uses_.size() <= k) uses_.push_back(std::make_unique<TileUse>());
+  return *uses_[k];
+}
+
+void Session::prefetchArrivals(const RenderOptions& ro) {
+  // Once per node reached: the tiles each link's arrival view needs at its level, drawn (into
+  // scratch, at a quarter of the rays: pixel duplication picks the same level) from what is
+  // resident and requested, never touched (so never pinned: later frames may evict them).
+  if (probed_ == target_.node || transition_) return;
+  RenderOptions probe = ro;
+  probe.pixelDuplication = true;
+  probe.supersamples = 1;
+  bool all = true;
+  const auto& hs = node().hotspots;
+  for (int i = 0; i < int(hs.size()); ++i) {
+    if (!hs[i].isLink()) continue;
+    // Opened by the background thread (get queues it), or here when the cache has none.
+    const auto map =
+        cache_.background() ? cache_.get(hs[i].targetIndex) : cache_.wait(hs[i].targetIndex);
+    if (!map) {
+      all = all && cache_.status(hs[i].targetIndex) == NodeStatus::Failed;
+      continue;
+    }
+    TileUse& u = use(std::size_t(options_.maxLayers));  // the probes' own
+    scratch_.width = options_.width;
+    scratch_.height = options_.height;
+    renderFrame(*map, arrivalCamera(i), probe, scratch_, u);
+    cache_.tiles().request(*map, u.missed());
+  }
+  if (all) probed_ = target_.node;
+}
+
 SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
   SessionRenderInfo info;
+  TileCache& tiles = cache_.tiles();
+  const TileCache::Stats before = tiles.stats();
   const int w = options_.width, h = options_.height;
   const std::size_t n = std::size_t(w) * h * 3;
   const auto ls = layers();
   struct Drawn {
-    std::shared_ptr<const RenderMap> map;
+    std::shared_ptr<const StreamedMap> map;
     const SessionLayer* layer;
   };
   std::vector<Drawn> drawn;
@@ -343,7 +391,7 @@ SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
   for (const auto& l : ls) {
     if (!(l.weight > 0.0)) continue;
     const bool isTarget = &l == &ls.back();
-    std::shared_ptr<const RenderMap> map;
+    std::shared_ptr<const StreamedMap> map;
     if (isTarget && options_.waitForTarget) {
       if (cache_.status(l.node) != NodeStatus::Ready && cache_.status(l.node) != NodeStatus::Failed)
         info.waitedForLoad = true;
@@ -355,31 +403,48 @@ SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
       info.mapMissing = true;
       continue;
     }
+    if (isTarget) info.drewTarget = true;
     drawn.push_back({std::move(map), &l});
     total += l.weight;
   }
   out.width = w;
   out.height = h;
-  if (drawn.empty()) {
-    out.rgb.assign(n, 0.0f);
-    return info;
-  }
+  if (drawn.empty()) out.rgb.assign(n, 0.0f);
   // Cross-fade in linear HDR with each node's exposure, weights renormalised over the layers
   // actually drawn (a failed map drops out instead of fading to black).
   for (size_t k = 0; k < drawn.size(); ++k) {
     const SessionLayer& l = *drawn[k].layer;
-    const float scale =
-        float(l.weight / total * std::exp2(tour_->nodes[l.node].exposure));
+    const StreamedMap& map = *drawn[k].map;
+    const float scale = float(l.weight / total * std::exp2(tour_->nodes[l.node].exposure));
+    Frame& f = k == 0 ? out : scratch_;
+    f.width = w, f.height = h;
+    TileUse& u = use(k);
+    if (options_.waitForTiles) {
+      const WaitedFrame wf = renderFrameWaiting(map, l.camera, ro, f, u);
+      info.tileWaitSeconds += wf.waitSeconds;
+    } else {
+      renderFrameStreaming(map, l.camera, ro, f, u);
+      info.tilesMissing += int(u.missed().size());
+    }
+    if (l.node == target_.node && &l == &ls.back()) info.targetSharp = u.missed().empty();
     if (k == 0) {
-      renderFrame(*drawn[k].map, l.camera, ro, w, h, out);
       if (scale != 1.0f)
         for (auto& v : out.rgb) v *= scale;
     } else {
-      renderFrame(*drawn[k].map, l.camera, ro, w, h, scratch_);
       for (std::size_t i = 0; i < n; ++i) out.rgb[i] += scale * scratch_.rgb[i];
     }
     ++info.layersRendered;
   }
+  info.sharp = info.tilesMissing == 0 && !info.mapMissing;
+  drawn.clear();
+  if (!options_.waitForTiles) {
+    if (options_.prefetchArrivalTiles) prefetchArrivals(ro);
+    info.tilesRead = tiles.publish(options_.publishPerFrame, options_.publishInOrder);
+    info.tileErrors = tiles.takeErrors();
+    if (!info.tileErrors.empty()) tileError_ = info.tileErrors.back();
+  }
+  tiles.endFrame();
+  if (options_.waitForTiles) info.tilesRead = tiles.stats().tilesRead - before.tilesRead;
   return info;
 }
 

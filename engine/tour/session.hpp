@@ -4,6 +4,13 @@
 // the same cameras, transitions and frames whatever the machine (only render() waits on loads,
 // and only for the map a transition goes to).
 //
+// Tiles (engine/render/streamed_render.hpp): by default every frame waits for the tiles it needs
+// at its level (deterministic: the frames do not depend on timing or budget). With
+// SessionOptions::waitForTiles false a frame never waits: what is missing is drawn from a coarser
+// level and requested, and after the frame at most publishPerFrame loaded tiles appear (in a fixed
+// order when publishInOrder, so that the refinement is reproducible). In that mode the session
+// also prefetches, once the current node is reached, the tiles of each link's arrival view.
+//
 // Cameras are per node, in the node's panorama frame (degrees). Every camera move goes through
 // occ::applyLimits with the node's limits. During a transition both nodes are rendered live:
 // look input moves every layer, so the user can keep looking around; a new click or goto during
@@ -33,6 +40,12 @@ struct SessionOptions {
   // At most this many layers on screen; interrupting transitions over and over merges the
   // faintest away (renormalising the rest) so a frame never costs more than this many renders.
   int maxLayers = 3;
+  // Tiles: wait for every tile a frame needs (true), or stream (see above).
+  bool waitForTiles = true;
+  int publishPerFrame = 1 << 30;
+  bool publishInOrder = false;
+  // Streaming: request the tiles of each link's arrival view once the current node is reached.
+  bool prefetchArrivalTiles = true;
 };
 
 // A hotspot's place on the current frame (hotspots behind the camera or outside the frame are
@@ -55,6 +68,14 @@ struct SessionRenderInfo {
   int layersRendered = 0;
   bool waitedForLoad = false;  // render() blocked on the transition target's map
   bool mapMissing = false;     // a layer was skipped: its map failed or is not loaded
+  std::int64_t tilesRead = 0;  // decoded during this frame (waiting, or published when streaming)
+  double tileWaitSeconds = 0;  // spent waiting for tiles (waitForTiles)
+  int tilesMissing = 0;        // streaming: tiles at their level the frame drew coarser
+  bool sharp = true;           // every layer drew from its own level (nothing missing)
+  bool drewTarget = false;     // the current node's map was drawn (from any level)
+  bool targetSharp = false;    // ... and from its own level everywhere
+  // Streaming: tiles that failed to decode since the last frame, each reported once.
+  std::vector<std::string> tileErrors;
 };
 
 class Session {
@@ -102,6 +123,8 @@ class Session {
   std::string status() const;
   const SessionOptions& options() const { return options_; }
   double time() const { return time_; }  // seconds advanced so far
+  // Streaming: whether to request the tiles of each link's arrival view (SessionOptions).
+  void setPrefetchArrivalTiles(bool on) { options_.prefetchArrivalTiles = on; }
 
   // ---- Output ------------------------------------------------------------------------------
   // Renders what is on screen into `out` (options().width x height): linear HDR, each layer
@@ -142,6 +165,9 @@ class Session {
   void followIndex(int hotspot);
   void updateCache();
   Camera displayedTargetCamera() const;
+  Camera arrivalCamera(int hotspot) const;
+  void prefetchArrivals(const RenderOptions& ro);
+  TileUse& use(std::size_t k);
 
   std::shared_ptr<const Tour> tour_;
   NodeCache& cache_;
@@ -152,6 +178,9 @@ class Session {
   int selected_ = -1;
   double time_ = 0.0;
   Frame scratch_;  // one layer's render during a transition (kept: no per-frame allocation)
+  std::vector<std::unique_ptr<TileUse>> uses_;  // per layer drawn, then the arrival probes
+  int probed_ = -1;        // the node whose links' arrival tiles were requested
+  std::string tileError_;  // the last tile that failed (status())
 };
 
 }  // namespace occ

@@ -16,7 +16,8 @@ target_include_directories(occ_viewer_input PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_viewer_input PUBLIC occ_tour PRIVATE occ_io)
 
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
-add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp)
+add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp rest_job.cpp bench.cpp
+            bench_transition.cpp)
 target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play
                       PRIVATE occ_io glfw OpenGL::GL PkgConfig::IMGUI TBB::tbb ${CMAKE_DL_LIBS})
 

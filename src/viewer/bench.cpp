@@ -24,6 +24,7 @@ struct Measure {
 // (a real event also waits in the window system's queue for the next poll: up to one frame).
 void Viewer::bench() {
   const double t00 = now();
+  session_.setPrefetchArrivalTiles(false);  // so that the cold transition below is cold
   Measure m;
   std::vector<double> contendedMs, castMs, toneMs, toneOnlyMs;
   double last = now();
@@ -95,6 +96,8 @@ void Viewer::bench() {
   const auto maxOf = [](const std::vector<double>& v) {
     return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   };
+  const double seconds = now() - t00;
+  const std::string cold = benchColdTransition();
   std::printf(
       "{\"width\": %d, \"height\": %d, \"moving_quality\": \"%s\", \"rest_quality\": \"%s\", "
       "\"moving_fps\": %.2f, \"moving_frame_ms_median\": %.1f, \"moving_cast_ms_median\": %.1f, "
@@ -103,13 +106,13 @@ void Viewer::bench() {
       "%.1f, \"moving_latency_ms_max\": %.1f, \"rest_cast_ms_median\": %.1f, "
       "\"rest_quality_fps\": %.2f, \"latency_from_rest_ms_median\": %.1f, "
       "\"latency_during_rest_cast_ms_median\": %.1f, \"latency_during_rest_cast_ms_max\": %.1f, "
-      "\"seconds\": %.1f}\n",
+      "\"seconds\": %.1f%s}\n",
       W, H, qualityName(input_.quality().moving).c_str(),
       qualityName(input_.quality().rest).c_str(), 1e3 / mean(m.movingFrameMs),
       median(m.movingFrameMs), median(castMs), median(toneMs), median(toneOnlyMs),
       median(m.movingLatencyMs), maxOf(m.movingLatencyMs), median(m.restRenderMs),
       1e3 / median(m.restRenderMs), median(m.restLatencyMs), median(contendedMs),
-      maxOf(contendedMs), now() - t00);
+      maxOf(contendedMs), seconds, cold.c_str());
   std::fflush(stdout);
 }
 

@@ -1,6 +1,7 @@
 // occ view TOUR|MAP: the interactive walkthrough window (src/viewer/window.hpp). Compiled into the
 // occ command from src/viewer/, so that nothing else in src/ touches GLFW or OpenGL.
 #include "src/cli.hpp"
+#include "src/cli_memory.hpp"
 #include "src/viewer/tour_source.hpp"
 #include "src/viewer/window.hpp"
 
@@ -18,6 +19,7 @@ struct Args {
   std::string input, node, size = "1280x800", script, screenshot, quality = "accurate", out;
   bool sizeGiven = false, qualityGiven = false;
   int frames = 0;
+  std::int64_t memoryMib = occ::kDefaultCacheBytes >> 20;
   double exposure = 0.0;
   bool noHud = false, noLive = false, bench = false;
 };
@@ -35,6 +37,7 @@ int run(const Args& a) {
   o.live = !a.noLive;
   o.exposureEv = a.exposure;
   o.bench = a.bench;
+  o.memoryBytes = a.memoryMib << 20;
 
   std::string input = a.input;
   occ::ScriptLoad script;
@@ -115,6 +118,7 @@ occ::cli::Register reg{
                     "Render every frame at --quality, moving or not (Q toggles)");
        app.add_option("--exposure", a->exposure, "Exposure, EV, on top of each node's own")
            ->capture_default_str();
+       occ::cli::addMemoryOption(app, a->memoryMib);
        app.add_flag("--bench", a->bench,
                     "Measure fps and input-to-frame latency (synthetic drags through the input "
                     "code path), print one JSON line and quit");

@@ -2,6 +2,8 @@
 // thread, shown if the view is still the one it was cast for.
 #include "src/viewer/viewer.hpp"
 
+#include "engine/render/streamed_render.hpp"
+
 #include <future>
 
 namespace occ::viewer {
@@ -10,7 +12,7 @@ bool Viewer::startRestJob(const FramePlan& plan) {
   // Only a single node on screen (a transition is never at rest) whose map is in memory.
   const auto layers = session_.layers();
   if (layers.size() != 1 || session_.inTransition()) return false;
-  std::shared_ptr<const RenderMap> map = cache_.get(layers[0].node);
+  std::shared_ptr<const StreamedMap> map = cache_.get(layers[0].node);
   if (!map) return false;
   rest_.active = true;
   rest_.key = input_.viewKey();
@@ -22,8 +24,12 @@ bool Viewer::startRestJob(const FramePlan& plan) {
   const float scale = float(std::exp2(session_.node().exposure));
   const RenderOptions ro = plan.options;
   Frame* out = &rest_.frame;
-  rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out] {
-    renderFrame(*map, cam, ro, w, h, *out);
+  TileUse* use = &rest_.use;
+  rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out, use] {
+    // Never waits for tiles: what is missing is drawn coarser and requested (the window's next
+    // frames publish it).
+    out->width = w, out->height = h;
+    renderFrameStreaming(*map, cam, ro, *out, *use);
     if (scale != 1.0f)
       for (float& v : out->rgb) v *= scale;
     glfwPostEmptyEvent();  // wakes the event wait of idle() (thread-safe in GLFW)
@@ -36,6 +42,10 @@ void Viewer::collectRestJob() {
     return;
   rest_.done.get();
   rest_.active = false;
+  // Tiles the rest frame asked for appear in the next one (this thread drives the cache's frames).
+  const bool sharp = rest_.use.missed().empty();
+  tiles_.publish();
+  tiles_.endFrame();
   // Shown only if the view is still the one it was cast for (else the next rest casts anew).
   const FramePlan now_ = input_.plan();
   if (rest_.key == input_.viewKey() && now_.atRest) {
@@ -43,7 +53,11 @@ void Viewer::collectRestJob() {
     lastRenderMs_ = (now() - rest_.started) * 1e3;
     lastAtRest_ = true;
     ++casts_;
-    input_.rendered(rest_.plan);
+    input_.rendered(rest_.plan, sharp);
+    lastInfo_ = SessionRenderInfo{};  // one layer, the current node's
+    lastInfo_.layersRendered = 1;
+    lastInfo_.drewTarget = true;
+    lastInfo_.targetSharp = lastInfo_.sharp = sharp;
     frameDirty_ = true;
   }
 }

@@ -29,6 +29,22 @@ Tour singleMapTour(const std::string& mapPath) {
   return t;
 }
 
+NodeCacheOptions viewerCacheOptions(TileCache& tiles, std::int64_t memoryBytes) {
+  NodeCacheOptions o;
+  o.budgetBytes = memoryBytes;
+  o.tiles = &tiles;
+  o.background = true;
+  return o;
+}
+
+SessionOptions viewerSessionOptions(int width, int height, bool reproducible) {
+  SessionOptions o;
+  o.width = width;
+  o.height = height;
+  o.waitForTiles = reproducible;
+  return o;
+}
+
 Tour openTourOrMap(const std::string& path, const std::string& startNode) {
   const std::string ext = lowerExtension(path);
   if (ext == ".yaml" || ext == ".yml") {
@@ -43,8 +59,8 @@ Tour openTourOrMap(const std::string& path, const std::string& startNode) {
   readMapHeader(path);  // throws naming the file when it is not a readable map
   Tour t = singleMapTour(path);
   if (!startNode.empty() && startNode != t.nodes[0].id)
-    throw std::runtime_error(path + ": a single map has one node, '" + t.nodes[0].id +
-                             "', not '" + startNode + "'");
+    throw std::runtime_error(path + ": a single map has one node, '" + t.nodes[0].id + "', not '" +
+                             startNode + "'");
   return t;
 }
 

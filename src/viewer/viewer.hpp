@@ -11,6 +11,7 @@
 #include "engine/tour/session.hpp"
 #include "src/viewer/input.hpp"
 #include "src/viewer/minimap.hpp"
+#include "src/viewer/tour_source.hpp"
 #include "src/viewer/window.hpp"
 
 #define GL_GLEXT_PROTOTYPES 1
@@ -42,8 +43,9 @@ class Viewer {
   Viewer(std::shared_ptr<const Tour> tour, const ViewerOptions& o)
       : tour_(std::move(tour)),
         opt_(o),
-        cache_(*tour_),
-        session_(tour_, cache_, SessionOptions{o.width, o.height}),
+        tiles_(o.memoryBytes),
+        cache_(*tour_, viewerCacheOptions(tiles_, o.memoryBytes)),
+        session_(tour_, cache_, viewerSessionOptions(o.width, o.height, o.frames > 0)),
         input_(session_, InputConfig{}, makeQuality(o)),
         miniMap_(layoutMiniMap(*tour_)) {
     input_.setHudVisible(o.hud);
@@ -88,9 +90,12 @@ class Viewer {
   void drawMiniMap();
   // --bench (bench.cpp).
   void bench();
+  std::string benchColdTransition();  // bench_transition.cpp: its JSON keys
+  SessionRenderInfo lastInfo_;         // of the last frame Session::render drew
 
   std::shared_ptr<const Tour> tour_;
   ViewerOptions opt_;
+  TileCache tiles_;  // the process's one (before cache_, which closes its maps first)
   NodeCache cache_;
   Session session_;
   ViewerInput input_;
@@ -105,6 +110,7 @@ class Viewer {
     bool active = false;
     std::future<void> done;
     Frame frame;
+    TileUse use;
     ViewerInput::ViewKey key;
     FramePlan plan;
     double started = 0.0;

@@ -230,11 +230,13 @@ void Viewer::frame(double dt) {
       plan.render && plan.atRest && opt_.frames == 0 && (rest_.active || startRestJob(plan));
   if (plan.render && !inBackground) {
     const double t0 = now();
-    const SessionRenderInfo info = session_.render(plan.options, frame_);
+    const SessionRenderInfo info = lastInfo_ = session_.render(plan.options, frame_);
     lastRenderMs_ = (now() - t0) * 1e3;
     lastAtRest_ = plan.atRest;
     ++casts_;
-    input_.rendered(plan, !info.mapMissing);
+    // Drawn coarser while tiles load: cast again until sharp. A failed tile is said once.
+    input_.rendered(plan, !info.mapMissing && info.sharp);
+    for (const std::string& e : info.tileErrors) std::cerr << "occ view: " << e << "\n";
     frameDirty_ = true;
   }
   upload();

@@ -41,6 +41,8 @@ struct ViewerOptions {
   // Measure fps and input-to-frame latency with synthetic drags through the input code path,
   // then print one JSON line and quit.
   bool bench = false;
+  // The tile cache's budget (--memory): every map's tiles stream through one cache of this size.
+  std::int64_t memoryBytes = kDefaultCacheBytes;
 };
 
 // Opens the window and runs until it is closed, Esc, or `frames` frames; 0, or 1 when a script

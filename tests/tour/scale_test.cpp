@@ -21,13 +21,16 @@ namespace {
 // A cols x rows grid, row-major ids n000.., 2 m apart, each linked to its 4 neighbours with
 // directions from the positions (as tools/gen_tour.py writes it).
 std::string gridTour(int n, int cols) {
-  std::string t = "occ_tour: 1\ndefaults:\n  transition: {type: zoom-blend, duration: 0.3}\nnodes:\n";
+  std::string t =
+      "occ_tour: 1\ndefaults:\n  transition: {type: zoom-blend, duration: 0.3}\nnodes:\n";
   const int rows = (n + cols - 1) / cols;
   char buf[160];
   for (int i = 0; i < n; ++i) {
     const int r = i / cols, c = i % cols;
-    std::snprintf(buf, sizeof buf, "  - {id: n%03d, map: maps/c%d.exr, position: [%d, 1.6, %d], north: %d, hotspots: [",
-                  i, 1 + i % 7, 2 * c, -2 * r, (i * 37) % 360 - 180);
+    std::snprintf(
+        buf, sizeof buf,
+        "  - {id: n%03d, map: maps/c%d.exr, position: [%d, 1.6, %d], north: %d, hotspots: [", i,
+        1 + i % 7, 2 * c, -2 * r, (i * 37) % 360 - 180);
     t += buf;
     bool first = true;
     const int d[4][2] = {{0, 1}, {0, -1}, {1, 0}, {-1, 0}};
@@ -82,9 +85,13 @@ TEST(TourScale, TwoHundredNodesWalkedEndToEndStayWithinTheBudget) {
     char id[16];
     std::snprintf(id, sizeof id, "to-n%03d", order[k]);
     ASSERT_TRUE(s.follow(id)) << "at " << s.node().id << " no " << id;
+    // The background thread's opens finish before each frame, so that which maps are open (and
+    // so the evictions) does not depend on how fast it was.
+    cache.drain();
     do {
       s.advance(0.1);
       s.lookBy(3, 0);
+      cache.drain();
       const SessionRenderInfo info = s.render(RenderOptions{}, f);
       maxLayers = std::max(maxLayers, info.layersRendered);
       ++frames;
@@ -98,8 +105,10 @@ TEST(TourScale, TwoHundredNodesWalkedEndToEndStayWithinTheBudget) {
   EXPECT_LE(st.peakMemoryBytes, co.budgetBytes);
   EXPECT_FALSE(st.overBudget);
   EXPECT_GE(st.evictions, n - 8);  // the walk went through many times the budget
+  std::printf("200-node walk: %d loads, %d evictions, %d prefetch hits, %d blocking waits\n",
+              st.loads, st.evictions, st.prefetchHits, st.blockingWaits);
   EXPECT_LT(st.resident, n / 10);  // a few maps in memory, not the tour
-  EXPECT_EQ(maxLayers, 2);  // a frame renders at most the two nodes of a transition
+  EXPECT_EQ(maxLayers, 2);         // a frame renders at most the two nodes of a transition
   EXPECT_EQ(frames, (n - 1) * 3);
 }
 
@@ -133,7 +142,8 @@ TEST(TourBench, WalkAGeneratedTour) {
   auto frame = [&] {
     const auto t0 = std::chrono::steady_clock::now();
     const SessionRenderInfo info = s.render(ro, f);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (info.waitedForLoad) ++waited;
     msAll.push_back(ms);
     if (visited <= 10) msFirst.push_back(ms);
@@ -168,7 +178,8 @@ TEST(TourBench, WalkAGeneratedTour) {
       "{\"nodes\": %d, \"frames\": %zu, \"size\": \"%dx%d\", \"budget_mib\": %.1f, "
       "\"peak_mib\": %.1f, \"end_mib\": %.1f, \"over_budget\": %s, \"loads\": %d, "
       "\"evictions\": %d, \"prefetch_hits\": %d, \"blocking_waits\": %d, \"frames_waited\": %d, "
-      "\"ms_per_frame_first10\": %.2f, \"ms_per_frame_last10\": %.2f, \"ms_per_frame_all\": %.2f}\n",
+      "\"ms_per_frame_first10\": %.2f, \"ms_per_frame_last10\": %.2f, \"ms_per_frame_all\": "
+      "%.2f}\n",
       n, msAll.size(), so.width, so.height, budget / 1048576.0, st.peakMemoryBytes / 1048576.0,
       st.memoryBytes / 1048576.0, st.overBudget ? "true" : "false", st.loads, st.evictions,
       st.prefetchHits, st.blockingWaits, waited, median(msFirst), median(msLast), median(msAll));
