@@ -6,7 +6,7 @@
 #include "engine/render/streamed_render.hpp"
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -15,9 +15,12 @@
 namespace occ::cli {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+// CPU milliseconds of the whole process (every render thread): on a machine shared with other
+// work a frame's CPU time still measures the caster, where its wall time measures the load.
+double cpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) / 1e6;
 }
 }  // namespace
 
@@ -54,15 +57,22 @@ double benchStreamedVsFlat(EnvMap map, const std::string& label, int w, int h, i
     renderFrameWaiting(*streamed, cam, o, sf, use);  // the view's tiles loaded
     cache.endFrame();
     renderFrame(*flat, cam, o, ff);
+    // Blocks of frames of each in turn, the first of a block not counted: every counted frame
+    // finds its own texels in the CPU's caches, as a viewer's next frame would.
     std::vector<double> fm, sm;
-    for (int i = 0; i < frames; ++i) {
-      auto t = Clock::now();
-      renderFrame(*flat, cam, o, ff);
-      fm.push_back(msSince(t));
-      t = Clock::now();
-      renderFrameStreaming(*streamed, cam, o, sf, use);
-      cache.endFrame();
-      sm.push_back(msSince(t));
+    constexpr int kBlock = 5;
+    for (int r = 0; r < (frames + kBlock - 2) / (kBlock - 1); ++r) {
+      for (int i = 0; i < kBlock; ++i) {
+        const double t = cpuMs();
+        renderFrame(*flat, cam, o, ff);
+        if (i > 0) fm.push_back(cpuMs() - t);
+      }
+      for (int i = 0; i < kBlock; ++i) {
+        const double t = cpuMs();
+        renderFrameStreaming(*streamed, cam, o, sf, use);
+        cache.endFrame();
+        if (i > 0) sm.push_back(cpuMs() - t);
+      }
     }
     const bool same = ff.rgb.size() == sf.rgb.size() &&
                       std::memcmp(ff.rgb.data(), sf.rgb.data(), ff.rgb.size() * 4) == 0;

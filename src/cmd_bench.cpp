@@ -33,7 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Args {
-  bool quick = false, noPlot = false;
+  bool quick = false, noPlot = false, streamOnly = false;
   std::string out = "bench-out", scene = "tours/house/scene.yaml", viewpoint = "hall";
   int threads = 0, frames = 0, streamWidth = 4096;
 };
@@ -63,6 +63,8 @@ occ::cli::Register reg{
                       "(0: only the house's map)")
            ->capture_default_str()
            ->check(CLI::Range(0, 16384));
+       app.add_flag("--stream-only", a->streamOnly,
+                    "Only the flat-vs-streamed warm frames (no Table 2, no trade)");
        return [a] { return run(*a); };
      }}};
 
@@ -132,6 +134,25 @@ int runProgram(const std::vector<std::string>& argv) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// The warm frames of the house's cross map and of a synthetic one of --stream-width, flat and
+// streamed (src/cli_bench_stream.hpp).
+void benchStreamed(occ::EnvMap house, const Args& a, int threads, int frames) {
+  occ::cli::benchStreamedVsFlat(std::move(house), "cross 2048 (" + a.viewpoint + ")", 1200, 800,
+                                threads, frames);
+  if (a.streamWidth <= 0) return;
+  // Hashed texels: the content does not change the cost of a frame, the map's size does.
+  occ::EnvMap big = occ::allocateEnvMap(
+      occ::Layout::fromWidth(occ::LayoutKind::Cross, a.streamWidth, occ::kRenderGuard),
+      occ::Fill::None);
+  std::uint32_t hash = 12345;
+  for (float& v : big.rgb) {
+    hash = hash * 1664525u + 1013904223u;
+    v = 0.25f + float(hash >> 8) / float(1 << 24);
+  }
+  occ::cli::benchStreamedVsFlat(std::move(big), "synthetic cross " + std::to_string(a.streamWidth),
+                                1200, 800, threads, frames);
+}
+
 int run(const Args& a) {
   occ::cli::requireReadableFile(a.scene);
   const int threads = a.threads > 0 ? a.threads : int(std::thread::hardware_concurrency());
@@ -147,6 +168,18 @@ int run(const Args& a) {
   const occ::Vec3d origin = vp->position;
   const auto tStart = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - tStart).count(); };
+
+  if (a.streamOnly) {
+    occ::EnvMap m;
+    arena.execute([&] {
+      m = occ::renderMap(scene, origin,
+                         occ::Layout::fromDelta(occ::LayoutKind::Cross, occ::kTwoPi / 2048,
+                                                occ::kRenderGuard),
+                         1);
+    });
+    benchStreamed(std::move(m), a, threads, std::max(frames, 10));
+    return 0;
+  }
 
   // ---- Table 2 ----
   const double delta2048 = occ::kTwoPi / 2048;
@@ -241,25 +274,7 @@ int run(const Args& a) {
   }
 
   // ---- Warm frames: flat vs streamed, side by side ----
-  {
-    const int n = std::max(frames, 10);
-    occ::cli::benchStreamedVsFlat(crossMap, "cross 2048 (" + a.viewpoint + ")", 1200, 800,
-                                  threads, n);
-    if (a.streamWidth > 0) {
-      // Hashed texels: the content does not change the cost of a frame, the map's size does.
-      occ::EnvMap big = occ::allocateEnvMap(
-          occ::Layout::fromWidth(occ::LayoutKind::Cross, a.streamWidth, occ::kRenderGuard),
-          occ::Fill::None);
-      std::uint32_t hash = 12345;
-      for (float& v : big.rgb) {
-        hash = hash * 1664525u + 1013904223u;
-        v = 0.25f + float(hash >> 8) / float(1 << 24);
-      }
-      occ::cli::benchStreamedVsFlat(std::move(big),
-                                    "synthetic cross " + std::to_string(a.streamWidth), 1200, 800,
-                                    threads, n);
-    }
-  }
+  benchStreamed(crossMap, a, threads, std::max(frames, 10));
 
   std::fflush(stdout);
 
