@@ -12,6 +12,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <mutex>
 #include <numeric>
@@ -221,13 +222,15 @@ template <bool Simd, Sampling S, bool Dup, class Map>
 void renderBand(const Map* maps, const Job& job, int y0, int y1) {
   Frame& out = *job.out;
   const View& v = *job.view;
-  const Texels& tex = job.tex[job.level];
+  const Texels tex = job.tex[job.level];  // a copy: in registers, not reloaded past stores
   const int W = out.width;
   alignas(64) float cx[kChunk + simd::kLanes], cy[kChunk + simd::kLanes];
-  alignas(16) float acc[kChunk * 4];
+  alignas(16) float acc[kChunk * 4], smp[kChunk * 4];
   alignas(64) std::int32_t idx[kChunk + simd::kLanes];
   alignas(64) float fx[kChunk + simd::kLanes], fy[kChunk + simd::kLanes];
+  EdgeTaps<S> edges;
   BandLog log(job.use);
+  TileCursor cursor;
   ChunkRays cr;
   const float inv = 1.0f / float(job.nss);
   const int ystep = Dup ? 2 : 1;
@@ -244,17 +247,26 @@ void renderBand(const Map* maps, const Job& job, int y0, int y1) {
         cr.py = float(y) + (Dup ? 2.0f * job.oy[s] : job.oy[s]);
         cr.fbLevel = -1;
         coords<Simd>(maps[job.level], v, cr.x0, cr.step, cr.py, 0, n, cx, cy);
-        std::uint64_t slow;
+        LaneKinds kinds;
         if constexpr (Simd)
-          slow = prepareTaps<S>(tex, cx, cy, n, idx, fx, fy, log);
+          kinds = prepareTaps<S>(tex, cx, cy, n, idx, fx, fy, edges, cursor, log);
         else
-          slow = prepareTapsScalar<S>(tex, cx, cy, n, idx, fx, fy, log);
-        for (int k = 0; k < n; ++k) {
-          const Px p = !((slow >> k) & 1u)
-                           ? tapFast<S>(tex, idx[k], fx[k], fy[k])
-                           : slowSample<Simd, S>(maps, job, cr, k, cx[k], cy[k], log);
-          storeAcc(acc + 4 * k, s == 0 ? p : add(loadAcc(acc + 4 * k), p));
+          kinds = prepareTapsScalar<S>(tex, cx, cy, n, idx, fx, fy, log);
+        // Every lane the fast way (the others read texel 0), then the edge and slow lanes again:
+        // the loop over the chunk has no branch. Samples after the first go through smp.
+        float* dst = s == 0 ? acc : smp;
+        for (int k = 0; k < n; ++k) storeAcc(dst + 4 * k, tapFast<S>(tex, idx[k], fx[k], fy[k]));
+        for (std::uint64_t m = kinds.edge; m; m &= m - 1) {
+          const int k = std::countr_zero(m);
+          storeAcc(dst + 4 * k, tapEdge<S>(tex, edges, k, fx[k], fy[k]));
         }
+        for (std::uint64_t m = kinds.slow; m; m &= m - 1) {
+          const int k = std::countr_zero(m);
+          storeAcc(dst + 4 * k, slowSample<Simd, S>(maps, job, cr, k, cx[k], cy[k], log));
+        }
+        if (s > 0)
+          for (int k = 0; k < n; ++k)
+            storeAcc(acc + 4 * k, add(loadAcc(acc + 4 * k), loadAcc(smp + 4 * k)));
       }
       if (job.nss > 1)  // once per chunk: the average of the samples
         for (int k = 0; k < n; ++k) storeAcc(acc + 4 * k, mul(loadAcc(acc + 4 * k), splat(inv)));
@@ -381,8 +393,9 @@ void detail::renderTexels(const MapTexels& map, const Camera& camera, const Rend
   Texels tex[kMaxLevels];
   for (int l = 0; l < map.count; ++l) {
     const LevelTexels& lt = map.level[std::size_t(l)];
-    tex[l] = {lt.base,   lt.pages,          lt.shift,           (1 << lt.shift) - 1, lt.tilesX,
-              lt.stride, lt.layout.width(), lt.layout.height(), lt.firstTile};
+    tex[l] = {lt.base,      lt.pages,          lt.shift,  (1 << lt.shift) - 1,
+              lt.tilesX,    lt.tilesY,         lt.stride, lt.layout.width(),
+              lt.layout.height(), lt.firstTile};
   }
   float ox[kMaxSupersamples], oy[kMaxSupersamples];
   const int nss = supersampleOffsets(o.supersamples, ox, oy);

@@ -33,7 +33,7 @@ struct LevelTexels {
   Layout layout;
   const float* base = nullptr;  // RGBA float
   const std::int32_t* pages = nullptr;
-  int shift = 30, tilesX = 1, stride = 0;
+  int shift = 30, tilesX = 1, tilesY = 1, stride = 0;
   std::uint32_t firstTile = 0;  // key of the level's tile 0 (TileUse)
 };
 

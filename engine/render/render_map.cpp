@@ -208,6 +208,7 @@ void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptio
     t.pages = map.pages(l);
     t.shift = shift;
     t.tilesX = lv.tilesX;
+    t.tilesY = lv.tilesY;
     t.stride = cache.tileSize();
     t.firstTile = map.firstTile(l);
   }

@@ -11,6 +11,7 @@
 #include "engine/render/simd_mapping.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 
@@ -71,7 +72,7 @@ inline void catmullRom(float t, float w[4]) {
 struct Texels {
   const float* base;
   const std::int32_t* pages;
-  int shift, mask, tilesX, stride, w, h;
+  int shift, mask, tilesX, tilesY, stride, w, h;
   std::uint32_t firstTile;
 };
 
@@ -86,6 +87,7 @@ struct Foot {
   static constexpr int lo = S == Sampling::Bicubic ? 1 : 0;
   static constexpr int hiX = S == Sampling::Bicubic ? 2 : linX ? 1 : 0;
   static constexpr int hiY = S == Sampling::Bicubic ? 2 : linY ? 1 : 0;
+  static constexpr int nx = lo + hiX + 1, ny = lo + hiY + 1, taps = nx * ny;
 };
 
 // The first texel and the fractions of a tap at continuous pixel coordinates (texel centres at
@@ -167,23 +169,157 @@ inline unsigned laneBits(const simd::IBatch::batch_bool_type& b) {
 #endif
 }
 
+// The page table entries of a batch of tiles. A batch mostly lies in one tile, or two (the
+// first lane's and the last's): one or two loads then, a gather (slow on some CPUs) otherwise.
+inline simd::IBatch pagesOf(const std::int32_t* pages, const simd::IBatch& tile) {
+  using I = simd::IBatch;
+  const std::int32_t a = tile.get(0), b = tile.get(simd::kLanes - 1);
+  const auto isA = tile == I(a);
+  if (xsimd::all(isA || tile == I(b))) return xsimd::select(isA, I(pages[a]), I(pages[b]));
+#if defined(__AVX2__)
+  return _mm256_i32gather_epi32(pages, tile, 4);
+#else
+  return I::gather(pages, tile);
+#endif
+}
+
+// The tile a band's batches last fell in: the first texel of its footprints' area (the tile's
+// origin plus the footprint's lo) and its texel offset (-1: none yet, or not resident).
+struct TileCursor {
+  std::int32_t x = 0, y = 0, off = -1;
+};
+
+// Where a chunk's lanes go: tapFast (neither bit), tapEdge (edge: a footprint across tile edges,
+// every tile of it resident) or slowTap (slow).
+struct LaneKinds {
+  std::uint64_t edge = 0, slow = 0;
+};
+
+// The taps of a chunk's edge lanes. Footprints of at most 2 x 2 (point, u, v, bilinear): tap
+// (a, b) of lane k at idx[k] + a * dx[k] + b * dy[k] (dx, dy: 1 and the stride within a tile,
+// the jump to the next tile across an edge). Bicubic: each tap's index, tap[b * nx + a][k].
+template <Sampling S, bool Small = Foot<S>::nx <= 2 && Foot<S>::ny <= 2>
+struct EdgeTaps {
+  alignas(64) std::int32_t idx[64 + simd::kLanes], dx[64 + simd::kLanes], dy[64 + simd::kLanes];
+};
+template <Sampling S>
+struct EdgeTaps<S, false> {
+  alignas(64) std::int32_t tap[Foot<S>::taps][64 + simd::kLanes];
+};
+
+// Records as touched tile c of each lane of `use` (bit q: lane q).
+inline void touchLanes(const Texels& t, const simd::IBatch& tiles, unsigned use, BandLog& log) {
+  if (!use) return;
+  const std::int32_t first = tiles.get(std::size_t(std::countr_zero(use)));
+  if (xsimd::all(tiles == simd::IBatch(first))) {
+    log.touch(t.firstTile + std::uint32_t(first));
+    return;
+  }
+  alignas(64) std::int32_t id[simd::kLanes];
+  tiles.store_aligned(id);
+  for (unsigned m = use; m; m &= m - 1)
+    log.touch(t.firstTile + std::uint32_t(id[std::countr_zero(m)]));
+}
+
+// The lanes of a batch (bits `lanes`, first texel i, j) whose footprint crosses tile edges: the
+// tiles at the footprint's corners (at most 2 x 2) looked up, each tap located in its own tile
+// (into e at lanes k...). Returns the lanes of `lanes` whose tiles are all resident (the others
+// must take slowTap), and records their tiles as touched.
+template <Sampling S>
+inline unsigned edgeIndices(const Texels& t, simd::IBatch i, simd::IBatch j, unsigned lanes,
+                            int k, EdgeTaps<S>& e, BandLog& log) {
+  using I = simd::IBatch;
+  using F = Foot<S>;
+  const I x0 = i - I(F::lo), y0 = j - I(F::lo), zero(0), side(t.mask + 1);
+  const I tx = x0 >> t.shift, ty = y0 >> t.shift, lx0 = x0 & I(t.mask), ly0 = y0 & I(t.mask);
+  // Columns a < splitX lie in tile column tx, the others in tx + 1; rows likewise. The second
+  // column and row of tiles are clamped into the level where the footprint does not reach them.
+  const I splitX = side - lx0, splitY = side - ly0;
+  const auto crossX = I(F::nx) > splitX, crossY = I(F::ny) > splitY;
+  const I tl = ty * I(t.tilesX) + tx;
+  const I tr = tl + xsimd::select(tx < I(t.tilesX - 1), I(1), zero);
+  const I down = xsimd::select(ty < I(t.tilesY - 1), I(t.tilesX), zero);
+  const I tiles[4] = {tl, tr, tl + down, tr + down};
+  const unsigned rx = laneBits(crossX) & lanes, ry = laneBits(crossY) & lanes;
+  // Only the corners some lane reaches are looked up.
+  I off[4];
+  off[0] = pagesOf(t.pages, tiles[0]);
+  off[1] = rx ? pagesOf(t.pages, tiles[1]) : off[0];
+  off[2] = ry ? pagesOf(t.pages, tiles[2]) : off[0];
+  off[3] = rx & ry ? pagesOf(t.pages, tiles[3]) : off[0];
+  auto bad = (zero > off[0]) || (crossX && zero > off[1]) || (crossY && zero > off[2]) ||
+             (crossX && crossY && zero > off[3]);
+  if constexpr (F::nx <= 2 && F::ny <= 2) {
+    // Across an edge the next column (row) is the next tile's first: dx (dy) jumps there.
+    const I mask(t.mask), stride(t.stride);
+    const I dx = xsimd::select(crossX, off[1] - off[0] - mask, I(1));
+    const I dy = xsimd::select(crossY, off[2] - off[0] - mask * stride, stride);
+    // Tap (1, 1) = idx + dx + dy holds only if the tile below-right is where that puts it.
+    bad = bad || (crossX && crossY && off[3] - off[2] != off[1] - off[0]);
+    (off[0] + ly0 * stride + lx0).store_aligned(e.idx + k);
+    dx.store_aligned(e.dx + k);
+    dy.store_aligned(e.dy + k);
+  } else {
+    I top[F::nx], bot[F::nx], col[F::nx];
+    for (int a = 0; a < F::nx; ++a) {
+      const auto right = I(a + 1) > splitX;
+      top[a] = xsimd::select(right, off[1], off[0]);
+      bot[a] = xsimd::select(right, off[3], off[2]);
+      col[a] = lx0 + I(a) - xsimd::select(right, side, zero);
+    }
+    for (int b = 0; b < F::ny; ++b) {
+      const auto below = I(b + 1) > splitY;
+      const I row = (ly0 + I(b) - xsimd::select(below, side, zero)) * I(t.stride);
+      for (int a = 0; a < F::nx; ++a)
+        (xsimd::select(below, bot[a], top[a]) + row + col[a]).store_aligned(e.tap[b * F::nx + a] +
+                                                                            k);
+    }
+  }
+  const unsigned ok = lanes & ~laneBits(bad);
+  touchLanes(t, tiles[0], ok, log);
+  touchLanes(t, tiles[1], ok & rx, log);
+  touchLanes(t, tiles[2], ok & ry, log);
+  touchLanes(t, tiles[3], ok & rx & ry, log);
+  return ok;
+}
+
+// Lane k of a chunk whose taps edgeIndices located.
+template <Sampling S>
+inline Px tapEdge(const Texels& t, const EdgeTaps<S>& e, int k, float fx, float fy) {
+  if constexpr (Foot<S>::nx <= 2 && Foot<S>::ny <= 2) {
+    const float* p = t.base + std::size_t(std::uint32_t(e.idx[k])) * 4;
+    const std::ptrdiff_t dx = std::ptrdiff_t(e.dx[k]) * 4, dy = std::ptrdiff_t(e.dy[k]) * 4;
+    return combine<S>([&](int a, int b) { return loadPx(p + a * dx + b * dy); }, fx, fy);
+  } else {
+    return combine<S>(
+        [&](int a, int b) {
+          return loadPx(t.base + std::size_t(std::uint32_t(e.tap[b * Foot<S>::nx + a][k])) * 4);
+        },
+        fx, fy);
+  }
+}
+
 // Texel index (of the footprint's first texel, from t.base) and fractions of n lanes, 8 at a
 // time (the clamps, float -> int conversions and tile lookups are most of a tap's cost), leaving
-// the loads to the per-lane loop. Returns the lanes (bit k: lane k) that must take slowTap: a
-// footprint across a tile edge or in a tile that is not resident. Records the tiles of the
-// others as touched.
+// the loads to the per-lane loop. Returns the lanes (bit k: lane k) that must take tapEdge (a
+// footprint across tile edges) or slowTap (a tile not resident); their index is 0. Records the tiles of the
+// others as touched. (Texels by value: a copy in registers, which the stores cannot alias.)
 template <Sampling S>
-inline std::uint64_t prepareTaps(const Texels& t, const float* cx, const float* cy, int n,
-                                 std::int32_t* idx, float* fx, float* fy, BandLog& log) {
+[[gnu::always_inline]] inline LaneKinds prepareTaps(const Texels t, const float* cx,
+                                                    const float* cy, int n, std::int32_t* idx,
+                                                    float* fx, float* fy, EdgeTaps<S>& edges,
+                                                    TileCursor& cur, BandLog& log) {
   using B = simd::Batch;
   using I = simd::IBatch;
   using F = Foot<S>;
   const B xLo(float(F::lo)), xHi(float(t.w - 1 - F::lo));
   const B yLo(float(F::lo)), yHi(float(t.h - 1 - F::lo));
   const I iMax(t.w - 1 - F::hiX), jMax(t.h - 1 - F::hiY);
-  const I mask(t.mask), tilesX(t.tilesX), stride(t.stride), origin(F::lo * t.stride + F::lo);
+  const I mask(t.mask), stride(t.stride), origin(F::lo * t.stride + F::lo);
+  const I zeroI(0), loI(F::lo), hiX(t.mask - F::hiX), hiY(t.mask - F::hiY);
+  const I limX(t.mask - F::hiX - F::lo), limY(t.mask - F::hiY - F::lo);
   alignas(64) std::int32_t tiles[simd::kLanes];
-  std::uint64_t slow = 0;
+  LaneKinds kinds;
   for (int k = 0; k < n; k += simd::kLanes) {
     B x = B::load_aligned(cx + k), y = B::load_aligned(cy + k);
     if constexpr (F::linX) x = x - B(0.5f);
@@ -200,62 +336,105 @@ inline std::uint64_t prepareTaps(const Texels& t, const float* cx, const float* 
       j = xsimd::min(j, jMax);
       (y - xsimd::to_float(j)).store_aligned(fy + k);
     }
-    const I tile = (j >> t.shift) * tilesX + (i >> t.shift);
+    // Mostly every footprint of the batch lies inside the tile the batch before used (a flat
+    // level's always do), and one test of all lanes says so (0 <= x <= limit as the sign bits
+    // of x | (limit - x)); failing that, inside lane 0's tile, which the next batches try first.
+    {
+      I lx = i - I(cur.x), ly = j - I(cur.y);
+      bool inside = cur.off >= 0 &&
+                    laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
+      if (!inside) {
+        const std::int32_t tx = i.get(0) >> t.shift, ty = j.get(0) >> t.shift;
+        const std::int32_t tile = ty * t.tilesX + tx;
+        cur = {(tx << t.shift) + F::lo, (ty << t.shift) + F::lo, t.pages[tile]};
+        lx = i - I(cur.x), ly = j - I(cur.y);
+        inside = cur.off >= 0 &&
+                 laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
+        if (cur.off >= 0) log.touch(t.firstTile + std::uint32_t(tile));
+      }
+      if (inside) {
+        (I(cur.off) + ly * stride + lx).store_aligned(idx + k);
+        continue;
+      }
+    }
+    // Across tile edges, or not resident: lane by lane (in SIMD). Mostly two tiles, the first
+    // lane's and the last's (a batch across a tile boundary): two page table entries then.
+    const I tile = (j >> t.shift) * I(t.tilesX) + (i >> t.shift);
+    const std::int32_t ta = tile.get(0), tb = tile.get(simd::kLanes - 1);
+    const auto isA = tile == I(ta);
+    const bool two = xsimd::all(isA || tile == I(tb));
+#if defined(__AVX2__)
+    const I off = two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb]))
+                      : I(_mm256_i32gather_epi32(t.pages, tile, 4));
+#else
+    const I off = two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb]))
+                      : I::gather(t.pages, tile);
+#endif
     const I lx = i & mask, ly = j & mask;
-    const std::int32_t t0 = tile.get(0);
-    const bool oneTile = xsimd::all(tile == I(t0));
-    const I off = oneTile ? I(t.pages[t0]) : I::gather(t.pages, tile);
-    (off + ly * stride + lx - origin).store_aligned(idx + k);
-    auto ok = off >= I(0);
-    if constexpr (F::lo > 0) ok = ok && lx >= I(F::lo) && ly >= I(F::lo);
-    if constexpr (F::hiX > 0) ok = ok && lx <= I(t.mask - F::hiX);
-    if constexpr (F::hiY > 0) ok = ok && ly <= I(t.mask - F::hiY);
+    auto badLanes = zeroI > off;  // not resident
+    if constexpr (F::hiX > 0) badLanes = badLanes || (lx > hiX);
+    if constexpr (F::hiY > 0) badLanes = badLanes || (ly > hiY);
+    if constexpr (F::lo > 0) badLanes = badLanes || (loI > lx) || (loI > ly);
+    // A slow lane's index is 0 (the first texels of the pool or the level): its fast tap reads
+    // valid memory, and slowTap replaces the result.
+    xsimd::select(badLanes, zeroI, off + ly * stride + lx - origin).store_aligned(idx + k);
     const int valid = std::min(simd::kLanes, n - k);
-    const unsigned bad = ~laneBits(ok) & ((1u << valid) - 1u);
-    slow |= std::uint64_t(bad) << k;
-    if (oneTile && bad == 0 && valid == simd::kLanes) {
-      log.touch(t.firstTile + std::uint32_t(t0));
+    const unsigned all = (1u << valid) - 1u, bad = laneBits(badLanes) & all;
+    if (two) {  // the fast lanes used tile a, b or both
+      const unsigned inA = laneBits(isA);
+      if (~bad & inA & all) log.touch(t.firstTile + std::uint32_t(ta));
+      if (~bad & ~inA & all) log.touch(t.firstTile + std::uint32_t(tb));
     } else {
       tile.store_aligned(tiles);
       for (int l = 0; l < valid; ++l)
         if (!((bad >> l) & 1u)) log.touch(t.firstTile + std::uint32_t(tiles[l]));
     }
+    // The next batch most likely continues in the last lane's tile.
+    cur = {(i.get(simd::kLanes - 1) >> t.shift << t.shift) + F::lo,
+           (j.get(simd::kLanes - 1) >> t.shift << t.shift) + F::lo, t.pages[tb]};
+    if (bad) {
+      unsigned edge = 0;
+      if constexpr (F::taps > 1) edge = edgeIndices<S>(t, i, j, bad, k, edges, log);
+      kinds.edge |= std::uint64_t(edge) << k;
+      kinds.slow |= std::uint64_t(bad & ~edge) << k;
+    }
   }
-  return slow;
+  return kinds;
 }
 
 // The same, one lane at a time (the scalar path).
 template <Sampling S>
-inline std::uint64_t prepareTapsScalar(const Texels& t, const float* cx, const float* cy, int n,
-                                       std::int32_t* idx, float* fx, float* fy, BandLog& log) {
+inline LaneKinds prepareTapsScalar(const Texels& t, const float* cx, const float* cy, int n,
+                                   std::int32_t* idx, float* fx, float* fy, BandLog& log) {
   using F = Foot<S>;
-  std::uint64_t slow = 0;
+  LaneKinds kinds;
   for (int k = 0; k < n; ++k) {
     int i, j;
     tapCoords<S>(t, cx[k], cy[k], i, j, fx[k], fy[k]);
     const int tile = (j >> t.shift) * t.tilesX + (i >> t.shift);
     const int lx = i & t.mask, ly = j & t.mask, off = t.pages[tile];
-    idx[k] = off + ly * t.stride + lx - (F::lo * t.stride + F::lo);
     const bool ok =
         off >= 0 && lx >= F::lo && ly >= F::lo && lx <= t.mask - F::hiX && ly <= t.mask - F::hiY;
+    idx[k] = ok ? off + ly * t.stride + lx - (F::lo * t.stride + F::lo) : 0;
     if (ok)
       log.touch(t.firstTile + std::uint32_t(tile));
     else
-      slow |= std::uint64_t(1) << k;
+      kinds.slow |= std::uint64_t(1) << k;
   }
-  return slow;
+  return kinds;
 }
 
 // A lane whose footprint lies in one resident tile.
 template <Sampling S>
-inline Px tapFast(const Texels& t, std::int32_t idx, float fx, float fy) {
+inline Px tapFast(const Texels t, std::int32_t idx, float fx, float fy) {
   const float* p = t.base + std::size_t(std::uint32_t(idx)) * 4;
   const std::size_t row = std::size_t(t.stride) * 4;
   return combine<S>([&](int a, int b) { return loadPx(p + std::size_t(b) * row + a * 4); }, fx, fy);
 }
 
-// A lane tap by tap: each tap's tile looked up on its own. False when one of them is not
-// resident (each such tile recorded as missed when `wanted`: the level the frame asks for).
+// A lane tap by tap: the (at most 2 x 2) tiles its footprint spans looked up on their own. False
+// when one of them is not resident (each such tile recorded as missed when `wanted`: the level
+// the frame asks for).
 template <Sampling S>
 inline bool slowTap(const Texels& t, float px, float py, bool wanted, BandLog& log, Px& out) {
   using F = Foot<S>;
@@ -263,28 +442,35 @@ inline bool slowTap(const Texels& t, float px, float py, bool wanted, BandLog& l
   int i, j;
   float fx = 0, fy = 0;
   tapCoords<S>(t, px, py, i, j, fx, fy);
-  int tx[nx], lx[nx];
-  for (int a = 0; a < nx; ++a) tx[a] = (i - F::lo + a) >> t.shift, lx[a] = (i - F::lo + a) & t.mask;
-  const float* tap[ny][nx];
+  const int x0 = i - F::lo, y0 = j - F::lo;
+  const int tx = x0 >> t.shift, ty = y0 >> t.shift, lx0 = x0 & t.mask, ly0 = y0 & t.mask;
+  // Columns a < splitX lie in tile column tx, the others in tx + 1; rows likewise.
+  const int splitX = std::min(nx, t.mask + 1 - lx0), splitY = std::min(ny, t.mask + 1 - ly0);
+  std::int32_t off[2][2] = {{-1, -1}, {-1, -1}};
   bool ok = true;
-  for (int b = 0; b < ny; ++b) {
-    const int jj = j - F::lo + b, ty = jj >> t.shift, ly = jj & t.mask;
-    for (int a = 0; a < nx; ++a) {
-      const int tile = ty * t.tilesX + tx[a], off = t.pages[tile];
+  for (int b = 0; b < (splitY < ny ? 2 : 1); ++b)
+    for (int a = 0; a < (splitX < nx ? 2 : 1); ++a) {
+      const int tile = (ty + b) * t.tilesX + tx + a;
       const std::uint32_t key = t.firstTile + std::uint32_t(tile);
-      if (off < 0) {
+      off[b][a] = t.pages[tile];
+      if (off[b][a] >= 0) {
+        log.touch(key);
+      } else {
         ok = false;
         if (wanted) log.miss(key);
-        continue;
       }
-      log.touch(key);
-      tap[b][a] =
-          t.base +
-          (std::size_t(off) + std::size_t(ly) * std::size_t(t.stride) + std::size_t(lx[a])) * 4;
     }
-  }
-  if (ok) out = combine<S>([&](int a, int b) { return loadPx(tap[b][a]); }, fx, fy);
-  return ok;
+  if (!ok) return false;
+  const int side = t.mask + 1;
+  out = combine<S>(
+      [&](int a, int b) {
+        const int ca = a >= splitX, rb = b >= splitY;
+        const std::size_t lx = std::size_t(lx0 + a - ca * side);
+        const std::size_t ly = std::size_t(ly0 + b - rb * side);
+        return loadPx(t.base + (std::size_t(off[rb][ca]) + ly * std::size_t(t.stride) + lx) * 4);
+      },
+      fx, fy);
+  return true;
 }
 
 }  // namespace occ::render
