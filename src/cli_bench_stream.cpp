@@ -6,9 +6,9 @@
 #include "engine/render/streamed_render.hpp"
 
 #include <algorithm>
-#include <ctime>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -41,7 +41,8 @@ double benchStreamedVsFlat(EnvMap map, const std::string& label, int w, int h, i
   const Camera cam{30, 10, 90};
   std::printf(
       "Warm frames, flat vs streamed (tiles of %d, all resident), %s, %dx%d, view "
-      "30/10/90, %d threads, median of %d each, alternating:\n",
+      "30/10/90, %d threads; CPU ms a frame (all threads), median of %d each, in alternating "
+      "blocks:\n",
       cache.tileSize(), label.c_str(), w, h, threads, frames);
   std::printf("  %-13s %5s %10s %12s %7s %5s\n", "mode", "level", "flat ms", "streamed ms", "ratio",
               "same");

@@ -41,8 +41,7 @@ struct Args {
 int run(const Args& a);
 
 occ::cli::Register reg{
-    {"bench",
-     "Table 2 (ms per frame) for this machine and the speed/accuracy trade of every mode",
+    {"bench", "Table 2 (ms per frame) for this machine and the speed/accuracy trade of every mode",
      [](CLI::App& app) {
        auto a = std::make_shared<Args>();
        app.add_flag("--quick", a->quick, "A reduced run that finishes within a minute");
@@ -111,9 +110,9 @@ std::string exeDir() {
 }
 
 std::string findPlotScript() {
-  for (const fs::path& p : {fs::path("tools/plot_trade.py"),
-                           fs::path(exeDir()) / ".." / "tools" / "plot_trade.py",
-                           fs::path(exeDir()) / ".." / ".." / "tools" / "plot_trade.py"}) {
+  for (const fs::path& p :
+       {fs::path("tools/plot_trade.py"), fs::path(exeDir()) / ".." / "tools" / "plot_trade.py",
+        fs::path(exeDir()) / ".." / ".." / "tools" / "plot_trade.py"}) {
     std::error_code ec;
     if (fs::exists(p, ec)) return p.string();
   }
@@ -172,10 +171,9 @@ int run(const Args& a) {
   if (a.streamOnly) {
     occ::EnvMap m;
     arena.execute([&] {
-      m = occ::renderMap(scene, origin,
-                         occ::Layout::fromDelta(occ::LayoutKind::Cross, occ::kTwoPi / 2048,
-                                                occ::kRenderGuard),
-                         1);
+      m = occ::renderMap(
+          scene, origin,
+          occ::Layout::fromDelta(occ::LayoutKind::Cross, occ::kTwoPi / 2048, occ::kRenderGuard), 1);
     });
     benchStreamed(std::move(m), a, threads, std::max(frames, 10));
     return 0;
@@ -187,12 +185,11 @@ int run(const Args& a) {
                a.viewpoint.c_str());
   occ::EnvMap crossMap;
   arena.execute([&] {
-    crossMap = occ::renderMap(scene, origin,
-                              occ::Layout::fromDelta(occ::LayoutKind::Cross, delta2048,
-                                                     occ::kRenderGuard),
-                              1);
+    crossMap = occ::renderMap(
+        scene, origin, occ::Layout::fromDelta(occ::LayoutKind::Cross, delta2048, occ::kRenderGuard),
+        1);
   });
-  const occ::LayoutKind t2Layouts[] = {occ::LayoutKind::Cross,  occ::LayoutKind::Octahedral,
+  const occ::LayoutKind t2Layouts[] = {occ::LayoutKind::Cross,   occ::LayoutKind::Octahedral,
                                        occ::LayoutKind::LatLong, occ::LayoutKind::Clover,
                                        occ::LayoutKind::CrossEA, occ::LayoutKind::Cube};
   // The other layouts resampled from it (the content matters to the time only through cache
@@ -215,9 +212,10 @@ int run(const Args& a) {
   const char* types = "abcd";
   std::ofstream t2(a.out + "/table2.csv");
   t2 << "width,height,type,dup,sampling,layout,median_ms,mpix_per_s\n";
-  std::printf("Table 2 on this machine: median ms per frame (%d threads, %d frames, maps at "
-              "delta = 2 pi / 2048)\n",
-              threads, frames);
+  std::printf(
+      "Table 2 on this machine: median ms per frame (%d threads, %d frames, maps at "
+      "delta = 2 pi / 2048)\n",
+      threads, frames);
   std::printf("%-9s %-4s", "size", "type");
   for (auto k : t2Layouts) std::printf(" %10s", std::string(occ::layoutName(k)).c_str());
   std::printf(" %10s\n", "plain-ll");
@@ -236,8 +234,8 @@ int run(const Args& a) {
         const double ms = timeMs(frames, [&] { occ::renderFrame(*t2Maps[li], t2cam, o, frame); });
         std::printf(" %10.3f", ms);
         t2 << w << "," << h << "," << types[t] << "," << (o.pixelDuplication ? 1 : 0) << ","
-           << occ::samplingName(o.sampling) << "," << occ::layoutName(t2Layouts[li]) << ","
-           << ms << "," << w * h / 1e3 / ms << "\n";
+           << occ::samplingName(o.sampling) << "," << occ::layoutName(t2Layouts[li]) << "," << ms
+           << "," << w * h / 1e3 / ms << "\n";
       }
       if (t == 3) {
         frame.width = w, frame.height = h;
@@ -250,9 +248,10 @@ int run(const Args& a) {
       std::printf("\n");
     }
   }
-  std::printf("a: duplication, no interpolation; b: duplication, interpolation; c: no "
-              "duplication, no interpolation;\nd: no duplication, interpolation (bilinear). "
-              "plain-ll: the plain latlong baseline (scalar atan2, bilinear).\n\n");
+  std::printf(
+      "a: duplication, no interpolation; b: duplication, interpolation; c: no "
+      "duplication, no interpolation;\nd: no duplication, interpolation (bilinear). "
+      "plain-ll: the plain latlong baseline (scalar atan2, bilinear).\n\n");
 
   // ---- The speed targets (docs/measurements.md): measured in one run, as ratios ----
   {
@@ -265,12 +264,12 @@ int run(const Args& a) {
     const double plainMs = timeMs(n, [&] { plain->render(t2cam, frame); });
     o.pixelDuplication = true;
     const double dupMs = timeMs(n, [&] { occ::renderFrame(*t2Maps[0], t2cam, o, frame); });
-    std::printf("Targets at 1200x800, cross at delta 2 pi / 2048, bilinear, exact math, %d "
-                "threads:\n  %.1f Mpix/s (%.3f ms; target >= 150)\n  %.2fx the plain latlong "
-                "caster (%.3f ms; target >= 5)\n  pixel duplication %.2fx faster (%.3f ms; "
-                "target >= 2.5)\n\n",
-                threads, 0.96 / occMs * 1e3, occMs, plainMs / occMs, plainMs, occMs / dupMs,
-                dupMs);
+    std::printf(
+        "Targets at 1200x800, cross at delta 2 pi / 2048, bilinear, exact math, %d "
+        "threads:\n  %.1f Mpix/s (%.3f ms; target >= 150)\n  %.2fx the plain latlong "
+        "caster (%.3f ms; target >= 5)\n  pixel duplication %.2fx faster (%.3f ms; "
+        "target >= 2.5)\n\n",
+        threads, 0.96 / occMs * 1e3, occMs, plainMs / occMs, plainMs, occMs / dupMs, dupMs);
   }
 
   // ---- Warm frames: flat vs streamed, side by side ----
@@ -279,8 +278,8 @@ int run(const Args& a) {
   std::fflush(stdout);
 
   // ---- The trade ----
-  std::vector<double> budgets = a.quick ? std::vector<double>{5e5}
-                                        : std::vector<double>{5e5, 2e6, 8e6};
+  std::vector<double> budgets =
+      a.quick ? std::vector<double>{5e5} : std::vector<double>{5e5, 2e6, 8e6};
   const int vw = a.quick ? 240 : 400, vh = a.quick ? 160 : 300;
   std::vector<View> views = {
       {{0, 0, 90}, vw, vh, {}}, {{120, 20, 90}, vw, vh, {}}, {{-60, -20, 150}, vw, vh, {}}};
@@ -296,9 +295,8 @@ int run(const Args& a) {
   std::vector<occ::Sampling> samplings =
       a.quick ? std::vector<occ::Sampling>{occ::Sampling::Point, occ::Sampling::Bilinear,
                                            occ::Sampling::Bicubic}
-              : std::vector<occ::Sampling>{occ::Sampling::Point, occ::Sampling::U,
-                                           occ::Sampling::V, occ::Sampling::Bilinear,
-                                           occ::Sampling::Bicubic};
+              : std::vector<occ::Sampling>{occ::Sampling::Point, occ::Sampling::U, occ::Sampling::V,
+                                           occ::Sampling::Bilinear, occ::Sampling::Bicubic};
   const std::vector<int> sss = a.quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16};
   const std::vector<bool> mips = a.quick ? std::vector<bool>{true} : std::vector<bool>{true, false};
   const int tradeFrames = a.quick ? 3 : 5;
@@ -336,7 +334,8 @@ int run(const Args& a) {
                 std::vector<double> ms;
                 for (View& v : views) {
                   frame.width = v.w, frame.height = v.h;
-                  ms.push_back(timeMs(tradeFrames, [&] { occ::renderFrame(*rm, v.cam, o, frame); }));
+                  ms.push_back(
+                      timeMs(tradeFrames, [&] { occ::renderFrame(*rm, v.cam, o, frame); }));
                   err.add(frame, v.truth);
                 }
                 double total = 0;
@@ -370,9 +369,10 @@ int run(const Args& a) {
     }
   }
   csv.close();
-  std::printf("Equal texels stored: bilinear, no duplication, no supersampling, exact math "
-              "(%zu views of %s, %dx%d)\n",
-              views.size(), a.viewpoint.c_str(), vw, vh);
+  std::printf(
+      "Equal texels stored: bilinear, no duplication, no supersampling, exact math "
+      "(%zu views of %s, %dx%d)\n",
+      views.size(), a.viewpoint.c_str(), vw, vh);
   std::printf("%-11s %10s %10s %9s %12s\n", "layout", "texels", "rel_rmse", "psnr_db",
               "vs latlong");
   for (double budget : budgets) {
@@ -384,8 +384,7 @@ int run(const Args& a) {
         std::printf("%-11s %10.0f %10.5f %9.2f %+11.1f%%\n", b.layout.c_str(), b.texels, b.rel,
                     b.psnr, ll > 0 ? 100.0 * (b.rel / ll - 1.0) : 0.0);
   }
-  std::printf("\nWrote %s/table2.csv and %s (%.0f s)\n", a.out.c_str(), csvPath.c_str(),
-              elapsed());
+  std::printf("\nWrote %s/table2.csv and %s (%.0f s)\n", a.out.c_str(), csvPath.c_str(), elapsed());
   if (!a.noPlot) {
     const std::string script = findPlotScript();
     if (script.empty()) {

@@ -393,9 +393,8 @@ void detail::renderTexels(const MapTexels& map, const Camera& camera, const Rend
   Texels tex[kMaxLevels];
   for (int l = 0; l < map.count; ++l) {
     const LevelTexels& lt = map.level[std::size_t(l)];
-    tex[l] = {lt.base,      lt.pages,          lt.shift,  (1 << lt.shift) - 1,
-              lt.tilesX,    lt.tilesY,         lt.stride, lt.layout.width(),
-              lt.layout.height(), lt.firstTile};
+    tex[l] = {lt.base,   lt.pages,  lt.shift,          (1 << lt.shift) - 1, lt.tilesX,
+              lt.tilesY, lt.stride, lt.layout.width(), lt.layout.height(),  lt.firstTile};
   }
   float ox[kMaxSupersamples], oy[kMaxSupersamples];
   const int nss = supersampleOffsets(o.supersamples, ox, oy);

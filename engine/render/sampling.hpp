@@ -226,8 +226,8 @@ inline void touchLanes(const Texels& t, const simd::IBatch& tiles, unsigned use,
 // (into e at lanes k...). Returns the lanes of `lanes` whose tiles are all resident (the others
 // must take slowTap), and records their tiles as touched.
 template <Sampling S>
-inline unsigned edgeIndices(const Texels& t, simd::IBatch i, simd::IBatch j, unsigned lanes,
-                            int k, EdgeTaps<S>& e, BandLog& log) {
+inline unsigned edgeIndices(const Texels& t, simd::IBatch i, simd::IBatch j, unsigned lanes, int k,
+                            EdgeTaps<S>& e, BandLog& log) {
   using I = simd::IBatch;
   using F = Foot<S>;
   const I x0 = i - I(F::lo), y0 = j - I(F::lo), zero(0), side(t.mask + 1);
@@ -271,8 +271,8 @@ inline unsigned edgeIndices(const Texels& t, simd::IBatch i, simd::IBatch j, uns
       const auto below = I(b + 1) > splitY;
       const I row = (ly0 + I(b) - xsimd::select(below, side, zero)) * I(t.stride);
       for (int a = 0; a < F::nx; ++a)
-        (xsimd::select(below, bot[a], top[a]) + row + col[a]).store_aligned(e.tap[b * F::nx + a] +
-                                                                            k);
+        (xsimd::select(below, bot[a], top[a]) + row + col[a])
+            .store_aligned(e.tap[b * F::nx + a] + k);
     }
   }
   const unsigned ok = lanes & ~laneBits(bad);
@@ -302,8 +302,9 @@ inline Px tapEdge(const Texels& t, const EdgeTaps<S>& e, int k, float fx, float 
 // Texel index (of the footprint's first texel, from t.base) and fractions of n lanes, 8 at a
 // time (the clamps, float -> int conversions and tile lookups are most of a tap's cost), leaving
 // the loads to the per-lane loop. Returns the lanes (bit k: lane k) that must take tapEdge (a
-// footprint across tile edges) or slowTap (a tile not resident); their index is 0. Records the tiles of the
-// others as touched. (Texels by value: a copy in registers, which the stores cannot alias.)
+// footprint across tile edges) or slowTap (a tile not resident); their index is 0. Records the
+// tiles of the others as touched. (Texels by value: a copy in registers, which the stores cannot
+// alias.)
 template <Sampling S>
 [[gnu::always_inline]] inline LaneKinds prepareTaps(const Texels t, const float* cx,
                                                     const float* cy, int n, std::int32_t* idx,
@@ -341,15 +342,14 @@ template <Sampling S>
     // of x | (limit - x)); failing that, inside lane 0's tile, which the next batches try first.
     {
       I lx = i - I(cur.x), ly = j - I(cur.y);
-      bool inside = cur.off >= 0 &&
-                    laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
+      bool inside =
+          cur.off >= 0 && laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
       if (!inside) {
         const std::int32_t tx = i.get(0) >> t.shift, ty = j.get(0) >> t.shift;
         const std::int32_t tile = ty * t.tilesX + tx;
         cur = {(tx << t.shift) + F::lo, (ty << t.shift) + F::lo, t.pages[tile]};
         lx = i - I(cur.x), ly = j - I(cur.y);
-        inside = cur.off >= 0 &&
-                 laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
+        inside = cur.off >= 0 && laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
         if (cur.off >= 0) log.touch(t.firstTile + std::uint32_t(tile));
       }
       if (inside) {
@@ -367,8 +367,8 @@ template <Sampling S>
     const I off = two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb]))
                       : I(_mm256_i32gather_epi32(t.pages, tile, 4));
 #else
-    const I off = two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb]))
-                      : I::gather(t.pages, tile);
+    const I off =
+        two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb])) : I::gather(t.pages, tile);
 #endif
     const I lx = i & mask, ly = j & mask;
     auto badLanes = zeroI > off;  // not resident
