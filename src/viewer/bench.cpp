@@ -24,6 +24,7 @@ struct Measure {
 // (a real event also waits in the window system's queue for the next poll: up to one frame).
 void Viewer::bench() {
   const double t00 = now();
+  session_.setPrefetchArrivalTiles(false);  // so that the cold transition below is cold
   Measure m;
   std::vector<double> contendedMs, castMs, toneMs, toneOnlyMs;
   double last = now();
@@ -106,6 +107,8 @@ void Viewer::bench() {
   const auto maxOf = [](const std::vector<double>& v) {
     return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   };
+  const double seconds = now() - t00;
+  const std::string cold = benchColdTransition();
   // Two decimals throughout; the tone map runs in the display pass (moving_present), so
   // moving_tonemap_ms is the CPU's share, 0 unless the tone-map shader is missing.
   std::printf(
@@ -117,13 +120,13 @@ void Viewer::bench() {
       "\"moving_latency_ms_max\": %.2f, \"rest_cast_ms_median\": %.2f, "
       "\"rest_quality_fps\": %.2f, \"latency_from_rest_ms_median\": %.2f, "
       "\"latency_during_rest_cast_ms_median\": %.2f, \"latency_during_rest_cast_ms_max\": %.2f, "
-      "\"seconds\": %.2f}\n",
+      "\"seconds\": %.2f%s}\n",
       gpu_ ? "gpu" : "cpu", rendererName().c_str(), W, H,
       qualityName(input_.quality().moving).c_str(), qualityName(input_.quality().rest).c_str(),
       1e3 / mean(m.movingFrameMs), median(m.movingFrameMs), median(castMs), median(toneMs),
       median(toneOnlyMs), median(presentMs), median(m.movingLatencyMs), maxOf(m.movingLatencyMs),
       median(m.restRenderMs), 1e3 / median(m.restRenderMs), median(m.restLatencyMs),
-      median(contendedMs), maxOf(contendedMs), now() - t00);
+      median(contendedMs), maxOf(contendedMs), seconds, cold.c_str());
   std::fflush(stdout);
 }
 

@@ -2,6 +2,7 @@
 // occ command from src/viewer/, so that nothing else in src/ touches GLFW or OpenGL.
 #include "src/cli.hpp"
 #include "src/viewer/input.hpp"
+#include "src/cli_memory.hpp"
 #include "src/viewer/tour_source.hpp"
 #include "src/viewer/window.hpp"
 
@@ -22,6 +23,7 @@ struct Args {
   int gpuMemoryMib = 1024;
   bool sizeGiven = false, qualityGiven = false;
   int frames = 0;
+  std::int64_t memoryMib = occ::kDefaultCacheBytes >> 20;
   double exposure = 0.0;
   bool noHud = false, noLive = false, bench = false;
   // --edit, --autorotate [SPEED]
@@ -45,6 +47,7 @@ int run(const Args& a) {
   o.bench = a.bench;
   o.renderer = a.renderer;
   o.gpuMemoryBytes = std::int64_t(a.gpuMemoryMib) << 20;
+  o.memoryBytes = a.memoryMib << 20;
 
   std::string input = a.input;
   occ::ScriptLoad script;
@@ -138,6 +141,7 @@ occ::cli::Register reg{
                     "Render every frame at --quality, moving or not (Q toggles)");
        app.add_option("--exposure", a->exposure, "Exposure, EV, on top of each node's own")
            ->capture_default_str();
+       occ::cli::addMemoryOption(app, a->memoryMib);
        app.add_flag("--bench", a->bench,
                     "Measure fps and input-to-frame latency (synthetic drags through the input "
                     "code path), print one JSON line and quit");

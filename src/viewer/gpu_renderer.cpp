@@ -4,6 +4,8 @@
 
 #include "engine/render/camera.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -114,7 +116,7 @@ void GpuRenderer::release(MapTextures& m) {
 
 // Drops whole maps, least recently drawn first (never `keep`, the map being drawn), until
 // `incoming` more bytes fit the budget; maps the node cache has dropped go first of all.
-void GpuRenderer::evict(std::int64_t incoming, const RenderMap* keep) {
+void GpuRenderer::evict(std::int64_t incoming, const StreamedMap* keep) {
   for (auto& m : maps_)
     if (m.map.expired()) release(m);
   maps_.erase(std::remove_if(maps_.begin(), maps_.end(),
@@ -132,7 +134,24 @@ void GpuRenderer::evict(std::int64_t incoming, const RenderMap* keep) {
   }
 }
 
-GLuint GpuRenderer::levelTexture(const std::shared_ptr<const RenderMap>& map, int level) {
+// Level `level` of `source` whole, RGBA float, row-major: its tiles read on every core.
+static std::vector<float> readLevel(const TileSource& source, int level) {
+  const TileLevel& lv = source.levels()[std::size_t(level)];
+  const int w = lv.layout.width(), h = lv.layout.height(), T = source.tileSize();
+  std::vector<float> rgba(std::size_t(w) * std::size_t(h) * 4);
+  tbb::parallel_for(0, lv.tilesX * lv.tilesY, [&](int k) {
+    const int tx = k % lv.tilesX, ty = k / lv.tilesX;
+    std::vector<float> tile(std::size_t(T) * std::size_t(T) * 4);
+    source.readTile(level, tx, ty, tile.data());
+    const int x0 = tx * T, y0 = ty * T, cw = std::min(T, w - x0), ch = std::min(T, h - y0);
+    for (int y = 0; y < ch; ++y)
+      std::copy_n(tile.data() + std::size_t(y) * T * 4, std::size_t(cw) * 4,
+                  rgba.data() + (std::size_t(y0 + y) * w + x0) * 4);
+  });
+  return rgba;
+}
+
+GLuint GpuRenderer::levelTexture(const std::shared_ptr<const StreamedMap>& map, int level) {
   auto it = std::find_if(maps_.begin(), maps_.end(), [&](const MapTextures& m) {
     return m.key == map.get() && !m.map.expired();
   });
@@ -145,14 +164,14 @@ GLuint GpuRenderer::levelTexture(const std::shared_ptr<const RenderMap>& map, in
   it->lastUse = frame_;
   GLuint& tex = it->level[std::size_t(level)];
   if (tex) return tex;
-  const RenderMap::Level& lv = map->levels()[std::size_t(level)];
+  const TileLevel& lv = map->levels()[std::size_t(level)];
   const int w = lv.layout.width(), h = lv.layout.height();
   const std::string what = std::string(lv.layout.name()) + " level " + std::to_string(level) +
                            " (" + std::to_string(w) + " x " + std::to_string(h) + ")";
   if (w > maxTexture_ || h > maxTexture_)
     throw GpuError(what + " exceeds the GPU's largest texture, " + std::to_string(maxTexture_));
   const std::int64_t bytes = std::int64_t(w) * h * 16;
-  const RenderMap* self = map.get();
+  const StreamedMap* self = map.get();
   evict(bytes, self);
   if (bytes_ + bytes > budget_)
     throw GpuError(what + " does not fit the GPU memory budget of " +
@@ -169,7 +188,14 @@ GLuint GpuRenderer::levelTexture(const std::shared_ptr<const RenderMap>& map, in
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, lv.rgba.data());
+  std::vector<float> rgba;
+  try {
+    rgba = readLevel(map->source(), level);
+  } catch (const std::exception& e) {
+    glDeleteTextures(1, &t);
+    throw GpuError(what + ": " + e.what());
+  }
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, rgba.data());
   if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
     glDeleteTextures(1, &t);
     throw GpuError(what + ": the texture cannot be allocated (GL error " +

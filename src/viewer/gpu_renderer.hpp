@@ -6,7 +6,8 @@
 // them. The target is a linear RGBA32F texture, first row the top of the picture, shown by
 // GpuDisplay like a CPU frame. Fast math is the CPU's approximation: the GPU always maps exactly.
 //
-// A level is uploaded on its first use, whole, as one texture; a level larger than the GPU's
+// A level is uploaded on its first use, whole, as one texture, read tile by tile from the map's
+// TileSource (not through the tile cache: the GPU holds its own copy within `budgetBytes`); a level larger than the GPU's
 // largest texture (a 16K cross on many GPUs) or a failed allocation throws GpuError, and the
 // window casts on the CPU instead. The textures of a map go when the node cache drops it, and
 // the least recently drawn go first when the textures would pass `budgetBytes`.
@@ -14,6 +15,7 @@
 
 #include "src/viewer/gpu_gl.hpp"
 
+#include "engine/maps/tile_cache.hpp"
 #include "engine/render/raycaster.hpp"
 
 #include <cstdint>
@@ -26,7 +28,7 @@ extern const char* const kOccFragment;
 
 // One node on screen: its map, its camera, its weight times 2^(its exposure).
 struct GpuLayer {
-  std::shared_ptr<const RenderMap> map;
+  std::shared_ptr<const StreamedMap> map;
   Camera camera;
   float scale = 1.0f;
 };
@@ -50,15 +52,15 @@ class GpuRenderer {
 
  private:
   struct MapTextures {
-    std::weak_ptr<const RenderMap> map;
-    const RenderMap* key = nullptr;
+    std::weak_ptr<const StreamedMap> map;
+    const StreamedMap* key = nullptr;
     std::vector<GLuint> level;  // 0: not uploaded yet
     std::vector<std::int64_t> levelBytes;
     long lastUse = 0;
   };
-  GLuint levelTexture(const std::shared_ptr<const RenderMap>& map, int level);
+  GLuint levelTexture(const std::shared_ptr<const StreamedMap>& map, int level);
   void release(MapTextures& m);
-  void evict(std::int64_t incoming, const RenderMap* keep);
+  void evict(std::int64_t incoming, const StreamedMap* keep);
 
   // The shader of a variant (layout mapping x sampling x duplication), compiled on first use.
   struct Program {

@@ -267,13 +267,20 @@ void Viewer::frame(double dt) {
                             (rest_.active || startRestJob(plan));
   if (plan.render && !inBackground) {
     const double t0 = now();
-    bool mapMissing = false;
+    bool mapMissing = false, sharp = true;
     shownGpu_ = gpu_ && castGpu(plan, mapMissing);
-    if (!shownGpu_) mapMissing = session_.render(plan.options, frame_).mapMissing;
+    if (!shownGpu_) {
+      const SessionRenderInfo info = lastInfo_ = session_.render(plan.options, frame_);
+      mapMissing = info.mapMissing;
+      sharp = info.sharp;
+      // A failed tile is said once.
+      for (const std::string& e : info.tileErrors) std::cerr << "occ view: " << e << "\n";
+    }
     lastRenderMs_ = (now() - t0) * 1e3;
     lastAtRest_ = plan.atRest;
     ++casts_;
-    input_.rendered(plan, !mapMissing);
+    // Drawn coarser while tiles load: cast again until sharp.
+    input_.rendered(plan, !mapMissing && sharp);
     frameDirty_ = !shownGpu_;
   }
   upload();

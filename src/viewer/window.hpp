@@ -54,6 +54,9 @@ struct ViewerOptions {
   TourEditor* editor = nullptr;
   // --autorotate SPEED: degrees a second for every node (0: off) instead of the tour's own.
   std::optional<double> autorotate;
+
+  // The tile cache's budget (--memory): every map's tiles stream through one cache of this size.
+  std::int64_t memoryBytes = kDefaultCacheBytes;
 };
 
 // Opens the window and runs until it is closed, Esc, or `frames` frames; 0, or 1 when a script

@@ -7,6 +7,7 @@
 #include "src/viewer/gpu_display.hpp"
 #include "src/viewer/gpu_renderer.hpp"
 
+#include "engine/maps/tile_source.hpp"
 #include "engine/render/tonemap.hpp"
 #include "tests/render/render_test_util.hpp"
 
@@ -146,11 +147,29 @@ Vec3d detail(const Vec3d& d0) {
           0.5 + 0.4 * std::sin(45.0 * d.z + 20.0 * d.y), 0.5 + 0.4 * std::cos(55.0 * d.y - d.x)};
 }
 
-const std::shared_ptr<const RenderMap>& mapOf(LayoutKind k) {
-  static std::map<LayoutKind, std::shared_ptr<const RenderMap>> maps;
+// The GPU draws a map through its tile source (a StreamedMap, as the window's node cache gives
+// it); the CPU reference draws the same texels flat (RenderMap: the same levels, nextLevel).
+TileCache& testTiles() {
+  static TileCache cache(std::int64_t(256) << 20);  // constructed first, so destroyed last
+  return cache;
+}
+std::map<const StreamedMap*, std::shared_ptr<const RenderMap>>& flatOf() {
+  static std::map<const StreamedMap*, std::shared_ptr<const RenderMap>> flat;
+  return flat;
+}
+const std::shared_ptr<const StreamedMap>& mapOf(LayoutKind k) {
+  TileCache& tiles = testTiles();
+  static std::map<LayoutKind, std::shared_ptr<const StreamedMap>> maps;
   auto& m = maps[k];
-  if (!m) m = RenderMap::prepare(testing::analyticMap(k, kTwoPi / 512, detail));
+  if (!m) {
+    EnvMap env = testing::analyticMap(k, kTwoPi / 512, detail);
+    m = tiles.open(memoryTileSource(env, tiles.tileSize()));
+    flatOf()[m.get()] = RenderMap::prepare(std::move(env));
+  }
   return m;
+}
+const RenderMap& flat(const std::shared_ptr<const StreamedMap>& m) {
+  return *flatOf().at(m.get());
 }
 
 struct View {
@@ -172,7 +191,7 @@ void expectSame(GpuRenderer& gpu, GpuDisplay& display, const std::vector<GpuLaye
                 const RenderOptions& o, const std::string& what) {
   Frame cpu, one;
   for (std::size_t k = 0; k < layers.size(); ++k) {
-    renderFrame(*layers[k].map, layers[k].camera, o, kW, kH, one);
+    renderFrame(flat(layers[k].map), layers[k].camera, o, kW, kH, one);
     if (k == 0) cpu = one, cpu.rgb.assign(one.rgb.size(), 0.0f);
     for (std::size_t i = 0; i < one.rgb.size(); ++i) cpu.rgb[i] += layers[k].scale * one.rgb[i];
   }
@@ -230,7 +249,8 @@ TEST_F(Gl, TheGpuRendererPicksTheCastersMipLevel) {
   // At FOV 179 on 160 pixels the view minifies the map: a coarser level, the same as the CPU's.
   const auto& map = mapOf(LayoutKind::Cross);
   RenderOptions o;
-  ASSERT_GT(mipLevelFor(*map, {0, 0, 179}, o, kW, kH), 0);
+  ASSERT_GT(mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH), 0);
+  ASSERT_EQ(mipLevelFor(*map, {0, 0, 179}, o, kW, kH), mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH));
   GpuRenderer gpu(std::int64_t(1) << 30);
   GpuDisplay display;
   expectSame(gpu, display, {{map, {0, 0, 179}, 1.0f}}, o, "mip");
