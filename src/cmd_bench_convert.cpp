@@ -28,6 +28,7 @@ struct Args {
   std::vector<std::string> layouts{"cross", "cross-ea", "clover", "octahedral", "cube"};
   std::string csv;
   double target = 50.0;
+  std::string filter = occ::resampleFilterName(occ::kDefaultResampleFilter);
 };
 
 int run(const Args& a);
@@ -53,6 +54,9 @@ occ::cli::Register reg{
        app.add_option("--layouts", a->layouts,
                       "Layouts to convert to (cross, cross-ea, clover, octahedral, cube, latlong)")
            ->delimiter(',')
+           ->capture_default_str();
+       app.add_option("--filter", a->filter, "Resampling filter (occ convert --filter)")
+           ->check(CLI::IsMember({"box", "catmull-rom"}))
            ->capture_default_str();
        app.add_option("--csv", a->csv, "Also write every run to this CSV file");
        app.add_option("--target", a->target, "Mtexels/s the first layout is compared with")
@@ -105,7 +109,7 @@ int run(const Args& a) {
     std::vector<double> alloc, prep, res, tot;
     for (int r = 0; r < a.runs; ++r) {
       occ::ConvertTiming t;
-      { const occ::EnvMap out = occ::convert(input, dst, {}, &t); }
+      { const occ::EnvMap out = occ::convert(input, dst, {}, &t, *occ::parseResampleFilter(a.filter)); }
       alloc.push_back(t.allocate), prep.push_back(t.prepare), res.push_back(t.resample), tot.push_back(t.total());
       if (csv)
         csv << dst.name() << ',' << dst.width() << ',' << dst.height() << ',' << dst.texelCount() << ',' << r + 1 << ','

@@ -27,6 +27,7 @@ struct Options {
   double hfov = 0, vfov = 0;
   double memoryMiB = 1024, maxMemoryGiB = 0;
   bool timing = false, check = false;
+  std::string filter = occ::resampleFilterName(occ::kDefaultResampleFilter);
 };
 
 int run(const Options& o);
@@ -46,6 +47,11 @@ occ::cli::Register reg{
                                 "Angular texel size at the equator, radians (default: the "
                                 "source's own, so nothing is upsampled)")
                      ->check(CLI::Range(1e-5, 0.5));
+       app.add_option("--filter", o->filter,
+                      "Resampling filter: box (bilinear taps over each texel's footprint) or "
+                      "catmull-rom (clamped cubic taps: sharper, no ringing)")
+           ->check(CLI::IsMember({"box", "catmull-rom"}))
+           ->capture_default_str();
        app.add_option("--width", o->width, "Texels around the equator: delta = 2 pi / N, for every layout")
            ->check(CLI::Range(4, 1000000))
            ->excludes(d);
@@ -165,7 +171,7 @@ int run(const Options& o) {
 
   occ::EnvMap out;
   occ::ConvertTiming timing;
-  out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing);
+  out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing, *occ::parseResampleFilter(o.filter));
   const double seconds = timing.total();
 
   std::string why;

@@ -55,6 +55,19 @@ struct ConvertTiming {
   double total() const { return prepare + allocate + resample; }
 };
 
+// The taps the resampler averages over each texel's footprint. Box: bilinear taps, a box filter
+// over the footprint of the bilinearly reconstructed source (blurs twice where the texels are no
+// larger than the source's). CatmullRom: Catmull-Rom taps clamped to the range of the 2 x 2
+// source texels around each (no ringing): the footprint's box over a sharp reconstruction, which
+// reconstructs where the texel is smaller than the source's and integrates where it is larger,
+// continuously between. docs/measurements.md ("Resampling filters") compares them.
+enum class ResampleFilter : std::uint8_t { Box, CatmullRom };
+inline constexpr ResampleFilter kAllResampleFilters[] = {ResampleFilter::Box,
+                                                         ResampleFilter::CatmullRom};
+inline constexpr ResampleFilter kDefaultResampleFilter = ResampleFilter::Box;
+const char* resampleFilterName(ResampleFilter f);  // "box", "catmull-rom"
+std::optional<ResampleFilter> parseResampleFilter(const std::string& name);
+
 // Resamples src into the layout dst: every texel of dst (guard band and the redundant region
 // included) integrates the source over the texel's footprint: a grid of samples spaced at most
 // one source texel apart, at least 2 x 2, each a bilinear tap of the source (near the poles of a
@@ -64,7 +77,7 @@ struct ConvertTiming {
 // src. A latlong source is read in place, any other source with a guard band below 2 is copied
 // with one first.
 EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress = {},
-               ConvertTiming* timing = nullptr);
+               ConvertTiming* timing = nullptr, ResampleFilter filter = kDefaultResampleFilter);
 
 // ---- Policies -------------------------------------------------------------------------------
 

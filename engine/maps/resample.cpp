@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
+#include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -67,12 +69,13 @@ constexpr int kMaxSamplesExact = 8;
 // Blocks where the mapping is separable (separableRows: the XZ cylinder of cross from a latlong)
 // need none of this: there the filter is a product of two 1-D filters with every sample mapped
 // exactly, applied in two passes (Resampler::separable).
-template <class SM, class DM>
+template <class SM, class DM, class Tap>
 class Resampler {
  public:
   Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, float* out,
-            int dstW, int dstH)
-      : sm_(sm),
+            int dstW, int dstH, Tap tap)
+      : tap_(tap),
+        sm_(sm),
         dm_(dm),
         levels_(levels),
         out_(out),
@@ -82,6 +85,7 @@ class Resampler {
 
   // The separable rows last: convert may have lent them to the source's levels.
   void run(ProgressCounter& progress) {
+    if constexpr (!Tap::kFastPaths) return tiles(0, h_, progress);
     const auto [s0, s1] = separableRows(sm_, dm_);
     tiles(0, s0, progress);
     tiles(s1, h_, progress);
@@ -323,7 +327,8 @@ class Resampler {
     const Vec2d D = p.node[2][2] - p.node[2][0] - p.node[0][2] + p.node[0][0];
     const int ki = samplesFor(std::max(glm::length(B), glm::length(B + D)) / ni);
     const int kj = samplesFor(std::max(glm::length(C), glm::length(C + D)) / nj);
-    if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
+    if constexpr (Tap::kFastPaths)
+      if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
     if (p.quadratic) return false;
     // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
     // tap per sample, which wraps and clamps.
@@ -337,7 +342,7 @@ class Resampler {
           p.row(((j - j0) * kj + b + 0.5) / (kj * nj), base, slope, curve);
           for (int a = 0; a < ki; ++a) {
             const Vec2d q = base + slope * ((i * ki + a + 0.5) / (ki * ni));
-            acc = _mm_add_ps(acc, tap(lv, float(q.x), float(q.y)));
+            acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y)));
           }
         }
         store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
@@ -460,11 +465,12 @@ class Resampler {
     for (int b = 0; b < k; ++b)
       for (int a = 0; a < k; ++a) {
         const Vec2d p = exact(i + (a + 0.5) / k, j + (b + 0.5) / k);
-        acc = _mm_add_ps(acc, tap(lv, float(p.x * lv.xScale), float(p.y)));
+        acc = _mm_add_ps(acc, tap_.at(lv, float(p.x * lv.xScale), float(p.y)));
       }
     store3(o, _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(k * k))));
   }
 
+  const Tap tap_;
   const SM& sm_;
   const DM& dm_;
   const std::vector<SourceLevel>& levels_;
@@ -479,8 +485,24 @@ double defaultDelta(const EnvMap& src) {
   return src.layout.delta();
 }
 
+std::optional<ResampleFilter> parseResampleFilter(const std::string& name) {
+  for (const ResampleFilter f : kAllResampleFilters)
+    if (name == resampleFilterName(f)) return f;
+  return std::nullopt;
+}
+
+const char* resampleFilterName(ResampleFilter f) {
+  switch (f) {
+    case ResampleFilter::Box:
+      return "box";
+    case ResampleFilter::CatmullRom:
+      return "catmull-rom";
+  }
+  return "?";
+}
+
 EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
-               ConvertTiming* timing) {
+               ConvertTiming* timing, ResampleFilter filter) {
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   auto lap = [&](double ConvertTiming::*field) {
@@ -516,10 +538,13 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
   const EnvMap& s = copy.rgb.empty() ? src : copy;
   RipLevels rip;
   if (latlong) {
-    // The levels borrow the output's separable rows, which the resampler fills last.
+    // The levels borrow the output's separable rows, which the resampler fills last (with the
+    // box filter: the others resample them with the tiles).
     std::pair<int, int> rows{0, 0};
-    s.layout.visit(
-        [&](const auto& sm) { dst.visit([&](const auto& dm) { rows = separableRows(sm, dm); }); });
+    if (filter == ResampleFilter::Box)
+      s.layout.visit([&](const auto& sm) {
+        dst.visit([&](const auto& dm) { rows = separableRows(sm, dm); });
+      });
     const std::size_t rowFloats = std::size_t(dst.width()) * 3;
     rip = latlongRipLevels(s, out.rgb.data() + std::size_t(rows.first) * rowFloats,
                            std::size_t(rows.second - rows.first) * rowFloats);
@@ -531,13 +556,22 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
     rip.levels.push_back(lv);
   }
   const std::vector<SourceLevel>& levels = rip.levels;
+  const float mean = filter == ResampleFilter::Box ? 1.0f : detail::sourceMean(s);
   lap(&ConvertTiming::prepare);
   ProgressCounter counter(progress, dst.texelCount());
   s.layout.visit([&](const auto& sm) {
     dst.visit([&](const auto& dm) {
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
-      Resampler<SM, DM>(sm, dm, levels, out.rgb.data(), dst.width(), dst.height()).run(counter);
+      auto run = [&](auto tap) {
+        Resampler<SM, DM, decltype(tap)>(sm, dm, levels, out.rgb.data(), dst.width(), dst.height(),
+                                         tap)
+            .run(counter);
+      };
+      if (filter == ResampleFilter::CatmullRom)
+        run(detail::CatmullRomTap{mean});
+      else
+        run(detail::BilinearTap{});
     });
   });
   copyCoincidentGuardTexels(out);

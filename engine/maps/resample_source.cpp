@@ -3,7 +3,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace occ::detail {
 
@@ -58,6 +60,17 @@ RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratc
     });
   }
   return rip;
+}
+
+float sourceMean(const EnvMap& src) {
+  double sum = 0;
+  std::int64_t n = 0;
+  for (int j = 0; j < src.height(); j += 16)
+    for (int i = 0; i < src.width(); i += 16, ++n) {
+      const float* t = src.texel(i, j);
+      sum += double(t[0]) + double(t[1]) + double(t[2]);
+    }
+  return float(std::max(1e-6, sum / (3.0 * double(std::max<std::int64_t>(n, 1)))));
 }
 
 }  // namespace occ::detail

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace occ::detail {
@@ -116,6 +117,84 @@ inline __m128 tap(const SourceLevel& s, float px, float py) {
   return madd(t[3], fx * fy, acc);
 }
 
+// The taps a resampling filter averages over a texel's footprint (convert.hpp, ResampleFilter),
+// chosen at compile time. Bilinear: the 2 x 2 tap above (the box filter's). CatmullRom: the
+// 4 x 4 Catmull-Rom cubic, sharp where the footprint is smaller than a source texel, made safe
+// for HDR two ways. Its negative lobes are used only where the 4 x 4 texels' range (max - min,
+// per channel) is small beside the source's mean radiance: the tap is the bilinear one plus
+// alpha times the cubic's difference from it, alpha 1 up to a range of kSharpRange means and 0
+// from kBilinearRange means, linear between. A sun or a bulb is spread by bilinear taps, whose
+// box integral keeps its energy (clamping the lobes instead adds the dark ring they would make:
+// +1.5 % of a small sun's energy, +17 % of a single texel's); a ratio of max to min instead of
+// the range would take the sharpness from every dark region of a photograph. Then the result is
+// clamped to the range of the 2 x 2 texels around the position: no value leaves the range of
+// the texels it came from, and no sun gets a dark halo.
+struct BilinearTap {
+  static constexpr bool kFastPaths = true;  // the resampler's SIMD 2 x 2 and separable paths
+  __m128 at(const SourceLevel& s, float px, float py) const { return tap(s, px, py); }
+};
+
+struct CatmullRomTap {
+  static constexpr bool kFastPaths = false;
+  static constexpr float kSharpRange = 16.0f, kBilinearRange = 64.0f;
+  float mean = 1.0f;  // the source's mean radiance (sourceMean), > 0
+  // The weights of the texels at -1, 0, 1, 2 from the cell's first, at fraction t.
+  static void weights(float t, float w[4]) {
+    const float t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5f * (-t3 + 2 * t2 - t);
+    w[1] = 0.5f * (3 * t3 - 5 * t2) + 1;
+    w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
+    w[3] = 0.5f * (t3 - t2);
+  }
+  __m128 at(const SourceLevel& s, float px, float py) const {
+    __m128 x = _mm_set1_ps(px - 0.5f), y = _mm_set1_ps(py - 0.5f);
+    clampCoords(s, x, y);
+    __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
+    ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
+    iy = _mm_add_epi32(iy, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(iy), y)));
+    const float fx = _mm_cvtss_f32(_mm_sub_ps(x, _mm_cvtepi32_ps(ix)));
+    const float fy = _mm_cvtss_f32(_mm_sub_ps(y, _mm_cvtepi32_ps(iy)));
+    float wx[4], wy[4];
+    weights(fx, wx);
+    weights(fy, wy);
+    const int i = _mm_cvtsi128_si32(ix), j = _mm_cvtsi128_si32(iy);
+    const bool inside = i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h;
+    __m128 cubic = _mm_setzero_ps(), bilinear = cubic, lo2 = cubic, hi2 = cubic;
+    __m128 lo4 = _mm_set1_ps(std::numeric_limits<float>::infinity()),
+           hi4 = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    for (int b = 0; b < 4; ++b) {
+      __m128 t[4];
+      if (inside) {
+        const float* r = s.row(j - 1 + b) + std::size_t(i - 1) * 3;
+        for (int a = 0; a < 4; ++a) t[a] = load3(r + 3 * a);
+      } else {
+        for (int a = 0; a < 4; ++a) t[a] = load3Safe(s.texel(i - 1 + a, j - 1 + b));
+      }
+      __m128 row = _mm_mul_ps(t[0], _mm_set1_ps(wx[0]));
+      for (int a = 1; a < 4; ++a) row = madd(t[a], wx[a], row);
+      cubic = madd(row, wy[b], cubic);
+      for (int a = 0; a < 4; ++a) lo4 = _mm_min_ps(lo4, t[a]), hi4 = _mm_max_ps(hi4, t[a]);
+      if (b == 1 || b == 2) {
+        const __m128 lin = madd(t[2], fx, _mm_mul_ps(t[1], _mm_set1_ps(1 - fx)));
+        bilinear = madd(lin, b == 1 ? 1 - fy : fy, bilinear);
+        const __m128 l = _mm_min_ps(t[1], t[2]), h = _mm_max_ps(t[1], t[2]);
+        lo2 = b == 1 ? l : _mm_min_ps(lo2, l);
+        hi2 = b == 1 ? h : _mm_max_ps(hi2, h);
+      }
+    }
+    // alpha = clamp((kBilinearRange * mean - (hi4 - lo4)) / ((kBilinearRange - kSharpRange) *
+    // mean), 0, 1).
+    const __m128 range = _mm_sub_ps(hi4, lo4);
+    const __m128 alpha = _mm_min_ps(
+        _mm_max_ps(_mm_mul_ps(_mm_sub_ps(_mm_set1_ps(kBilinearRange * mean), range),
+                              _mm_set1_ps(1.0f / ((kBilinearRange - kSharpRange) * mean))),
+                   _mm_setzero_ps()),
+        _mm_set1_ps(1.0f));
+    const __m128 v = _mm_add_ps(bilinear, _mm_mul_ps(alpha, _mm_sub_ps(cubic, bilinear)));
+    return _mm_min_ps(_mm_max_ps(v, lo2), hi2);
+  }
+};
+
 // The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
 // the one below (while that count is even and at least 32) and keeps the rows of the polar caps
 // where a destination texel can be more than about 1.5 * 2^l times wider than high in source
@@ -129,5 +208,9 @@ struct RipLevels {
 };
 
 RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratchFloats);
+
+// The mean of the channels of every 16th texel of every 16th row (at least 1e-6; the scale
+// CatmullRomTap compares its ranges with).
+float sourceMean(const EnvMap& src);
 
 }  // namespace occ::detail

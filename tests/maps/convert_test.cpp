@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace occ {
@@ -119,10 +121,13 @@ TEST(Convert, NoSeamInBilinearLookups) {
   }
 }
 
-// The resampler's filter by its definition, with every sample mapped exactly: 2 x 2 bilinear
-// taps (wrapped over the seam and the poles) at the quarter points of texel (i, j) of dst, the
-// taps of a latlong source without guard band, for texels at most twice the source's size.
-Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j) {
+// The resampler's filter by its definition, with every sample mapped exactly: 2 x 2 taps
+// (wrapped over the seam and the poles) at the quarter points of texel (i, j) of dst, the taps of
+// a latlong source without guard band, for texels at most twice the source's size. Box: bilinear
+// taps; CatmullRom: the bilinear tap plus a share of the 4 x 4 Catmull-Rom tap's difference from
+// it that falls with the 16 texels' range, clamped per channel to the range of the inner 2 x 2.
+Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j,
+                  ResampleFilter filter = ResampleFilter::Box) {
   const int W = src.width(), H = src.height();
   auto texel = [&](int x, int y) {
     if (y < 0) y = -1 - y, x += W / 2;
@@ -130,6 +135,17 @@ Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j) {
     const float* t = src.texel(((x % W) + W) % W, y);
     return Vec3d(t[0], t[1], t[2]);
   };
+  auto cubic = [](double t) {
+    return std::array<double, 4>{0.5 * (-t * t * t + 2 * t * t - t),
+                                 0.5 * (3 * t * t * t - 5 * t * t) + 1,
+                                 0.5 * (-3 * t * t * t + 4 * t * t + t), 0.5 * (t * t * t - t * t)};
+  };
+  // The mean CatmullRomTap compares with: every 16th texel of every 16th row.
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < H; y += 16)
+    for (int x = 0; x < W; x += 16, ++n) sum += texel(x, y).x + texel(x, y).y + texel(x, y).z;
+  const double mean = sum / (3 * n);
   Vec3d ref(0.0);
   for (int b = 0; b < 2; ++b)
     for (int a = 0; a < 2; ++a) {
@@ -137,8 +153,30 @@ Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j) {
       const double x = p.x - 0.5, y = p.y - 0.5;
       const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
       const double fx = x - x0, fy = y - y0;
-      ref += 0.25 * ((1 - fx) * (1 - fy) * texel(x0, y0) + fx * (1 - fy) * texel(x0 + 1, y0) +
-                     (1 - fx) * fy * texel(x0, y0 + 1) + fx * fy * texel(x0 + 1, y0 + 1));
+      if (filter == ResampleFilter::Box) {
+        ref += 0.25 * ((1 - fx) * (1 - fy) * texel(x0, y0) + fx * (1 - fy) * texel(x0 + 1, y0) +
+                       (1 - fx) * fy * texel(x0, y0 + 1) + fx * fy * texel(x0 + 1, y0 + 1));
+        continue;
+      }
+      const auto wx = cubic(fx), wy = cubic(fy);
+      Vec3d v(0.0), lo4(1e30), hi4(-1e30);
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+          const Vec3d t = texel(x0 - 1 + c, y0 - 1 + r);
+          v += wx[std::size_t(c)] * wy[std::size_t(r)] * t;
+          lo4 = glm::min(lo4, t), hi4 = glm::max(hi4, t);
+        }
+      const Vec3d t00 = texel(x0, y0), t10 = texel(x0 + 1, y0), t01 = texel(x0, y0 + 1),
+                  t11 = texel(x0 + 1, y0 + 1);
+      const Vec3d bilinear = (1 - fx) * (1 - fy) * t00 + fx * (1 - fy) * t10 +
+                             (1 - fx) * fy * t01 + fx * fy * t11;
+      // The cubic's share: 1 up to a range (max - min over the 16 texels) of 16 times the
+      // source's mean, 0 from 64 times, linear between (the waves here: always 1).
+      Vec3d alpha(0.0);
+      for (int c = 0; c < 3; ++c) alpha[c] = std::clamp((64 * mean - (hi4[c] - lo4[c])) / (48 * mean), 0.0, 1.0);
+      const Vec3d lo = glm::min(glm::min(t00, t10), glm::min(t01, t11));
+      const Vec3d hi = glm::max(glm::max(t00, t10), glm::max(t01, t11));
+      ref += 0.25 * glm::clamp(bilinear + alpha * (v - bilinear), lo, hi);
     }
   return ref;
 }
@@ -183,23 +221,31 @@ TEST(Convert, SeparableBlocksAreTheFilterWithEverySampleMappedExactly) {
 // poles, where the definition above (level 0, 2 x 2 taps) is the filter used, on the used texels
 // (clover's unused corners have a kink along the diagonal, where texels are filtered exactly with
 // a sample count of their own).
+// The Catmull-Rom taps' reconstruction is steeper than the bilinear one by at most the
+// cubic's overshoot of the waves' slope (its weights' total variation, 1.25 at most, bounds it),
+// which the tolerance's 0.053 already covers for the waves here (measured: below it); every
+// texel is a tile with it, the cross's XZ block included.
 TEST(Convert, TilesAreTheFilterWithinTheMappingTolerance) {
   const EnvMap src = latlong(test::detailed(3 * kTwoPi / kW));
-  for (LayoutKind k : {LayoutKind::Cross, LayoutKind::Clover, LayoutKind::Octahedral, LayoutKind::Cube}) {
-    const Layout dst = Layout::fromDelta(k, kTwoPi / kW);
-    const EnvMap out = convert(src, dst);
-    double worst = 0;
-    int checked = 0;
-    for (int j = k == LayoutKind::Cross ? dst.height() / 2 : 0; j < dst.height(); ++j)
-      for (int i = 0; i < dst.width(); ++i) {
-        if (!dst.used(i, j) || std::abs(toLatLong(dst.direction(i + 0.5, j + 0.5)).y) > 0.6) continue;
-        const Vec3d d = texelOf(out, i, j) - exactFilter(src, dst, i, j);
-        worst = std::max({worst, std::abs(d.x), std::abs(d.y), std::abs(d.z)});
-        ++checked;
-      }
-    EXPECT_GT(checked, 10000) << layoutName(k);
-    EXPECT_LT(worst, 0.053) << layoutName(k);
-  }
+  for (ResampleFilter f : kAllResampleFilters)
+    for (LayoutKind k : {LayoutKind::Cross, LayoutKind::Clover, LayoutKind::Octahedral, LayoutKind::Cube}) {
+      const Layout dst = Layout::fromDelta(k, kTwoPi / kW);
+      const EnvMap out = convert(src, dst, {}, nullptr, f);
+      double worst = 0;
+      int checked = 0;
+      const bool separable = k == LayoutKind::Cross && f == ResampleFilter::Box;
+      for (int j = separable ? dst.height() / 2 : 0; j < dst.height(); ++j)
+        for (int i = 0; i < dst.width(); ++i) {
+          if (!dst.used(i, j) || std::abs(toLatLong(dst.direction(i + 0.5, j + 0.5)).y) > 0.6) continue;
+          const Vec3d d = texelOf(out, i, j) - exactFilter(src, dst, i, j, f);
+          worst = std::max({worst, std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+          ++checked;
+        }
+      EXPECT_GT(checked, 10000) << layoutName(k) << " " << resampleFilterName(f);
+      EXPECT_LT(worst, 0.053) << layoutName(k) << " " << resampleFilterName(f);
+      std::printf("  %-12s %-10s worst %.4f over %d texels\n", resampleFilterName(f),
+                  std::string(layoutName(k)).c_str(), worst, checked);
+    }
 }
 
 TEST(Convert, EveryTexelOfTheOutputIsFinite) {
