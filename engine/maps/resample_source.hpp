@@ -100,17 +100,29 @@ inline void texels2x2(const SourceLevel& s, int i, int j, __m128 t[4]) {
 
 // One bilinear tap at continuous pixel coordinates (texel centres at +0.5), in SSE lanes (the
 // clamps above are what make NaN harmless).
-inline __m128 tap(const SourceLevel& s, float px, float py) {
+// The cell (i, j) of a tap at continuous pixel coordinates (texel centres at +0.5), clamped
+// (clampCoords), and the fractions fx, fy within it.
+struct Cell {
+  int i, j;
+  float fx, fy;
+};
+inline Cell cellOf(const SourceLevel& s, float px, float py) {
   __m128 x = _mm_set1_ps(px - 0.5f), y = _mm_set1_ps(py - 0.5f);
   clampCoords(s, x, y);
   // floor with SSE2: truncate, then step down where that rounded up (negative fractions).
   __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
   ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
   iy = _mm_add_epi32(iy, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(iy), y)));
-  const float fx = _mm_cvtss_f32(_mm_sub_ps(x, _mm_cvtepi32_ps(ix)));
-  const float fy = _mm_cvtss_f32(_mm_sub_ps(y, _mm_cvtepi32_ps(iy)));
+  return {_mm_cvtsi128_si32(ix), _mm_cvtsi128_si32(iy),
+          _mm_cvtss_f32(_mm_sub_ps(x, _mm_cvtepi32_ps(ix))),
+          _mm_cvtss_f32(_mm_sub_ps(y, _mm_cvtepi32_ps(iy)))};
+}
+
+inline __m128 tap(const SourceLevel& s, float px, float py) {
+  const Cell c = cellOf(s, px, py);
+  const float fx = c.fx, fy = c.fy;
   __m128 t[4];
-  texels2x2(s, _mm_cvtsi128_si32(ix), _mm_cvtsi128_si32(iy), t);
+  texels2x2(s, c.i, c.j, t);
   __m128 acc = _mm_mul_ps(t[0], _mm_set1_ps((1 - fx) * (1 - fy)));
   acc = madd(t[1], fx * (1 - fy), acc);
   acc = madd(t[2], (1 - fx) * fy, acc);
@@ -147,17 +159,12 @@ struct CatmullRomTap {
     w[3] = 0.5f * (t3 - t2);
   }
   __m128 at(const SourceLevel& s, float px, float py) const {
-    __m128 x = _mm_set1_ps(px - 0.5f), y = _mm_set1_ps(py - 0.5f);
-    clampCoords(s, x, y);
-    __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
-    ix = _mm_add_epi32(ix, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(ix), x)));
-    iy = _mm_add_epi32(iy, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(iy), y)));
-    const float fx = _mm_cvtss_f32(_mm_sub_ps(x, _mm_cvtepi32_ps(ix)));
-    const float fy = _mm_cvtss_f32(_mm_sub_ps(y, _mm_cvtepi32_ps(iy)));
+    const Cell c = cellOf(s, px, py);
+    const float fx = c.fx, fy = c.fy;
+    const int i = c.i, j = c.j;
     float wx[4], wy[4];
     weights(fx, wx);
     weights(fy, wy);
-    const int i = _mm_cvtsi128_si32(ix), j = _mm_cvtsi128_si32(iy);
     const bool inside = i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h;
     __m128 cubic = _mm_setzero_ps(), bilinear = cubic, lo2 = cubic, hi2 = cubic;
     __m128 lo4 = _mm_set1_ps(std::numeric_limits<float>::infinity()),

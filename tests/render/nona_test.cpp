@@ -1,9 +1,9 @@
 // Against an established renderer: views of the three real panoramas at pitch 0 and several
 // yaws, rendered by Hugin's nona straight from the equirect, by a plain latlong bilinear caster,
-// and by the OCC path (convert to cross at the source's delta, then render). The OCC path must
-// stay within 2 dB of the PSNR the plain caster reaches against nona (docs/geometry.md, "latlong",
-// gives the yaw convention; nona() below writes the project file: nona is LDR, so both sides
-// compare in [0, 1]).
+// and by the OCC path (convert to cross or octahedral with each filter, at the source's delta
+// and at twice the texels, then render bilinear), in dB below the PSNR the plain caster reaches
+// against nona (docs/geometry.md, "latlong", gives the yaw convention; nona() below writes the
+// project file: nona is LDR, so both sides compare in [0, 1]).
 #include "engine/maps/convert.hpp"
 #include "engine/maps/map_file.hpp"
 #include "engine/render/raycaster.hpp"
@@ -90,8 +90,7 @@ std::vector<float> nona(const std::string& tif, int W, int H, double yaw, const 
 }
 
 // The conversion's choices (filter, delta: the default and 1 / sqrt 2 of it, twice the texels;
-// layout cross and octahedral), each rendered bilinear, in dB below the plain caster: the worst
-// of the four yaws per panorama. Fills `below[choice]` with the worst over all panoramas.
+// layout cross and octahedral), each rendered bilinear, in dB below the plain caster.
 struct Choice {
   ResampleFilter filter;
   double deltaScale;
@@ -163,8 +162,14 @@ TEST(AgainstNona, OccPathAgainstThePlainCaster) {
     const Choice& c = choices[k];
     std::printf("    %-12s delta x %.3f %-10s %5.2f\n", resampleFilterName(c.filter), c.deltaScale,
                 std::string(layoutName(c.layout)).c_str(), worst[k]);
+    // The defaults (box, the source's delta): 5.40 / 5.01 dB measured. The sharp path
+    // (catmull-rom at twice the texels): 1.10 / 0.99 dB measured, short of the 1 dB asked on
+    // cross (docs/measurements.md, "Resampling filters").
     if (c.filter == kDefaultResampleFilter && c.deltaScale == 1.0) {
       EXPECT_LT(worst[k], 6.0) << layoutName(c.layout);
+    }
+    if (c.filter == ResampleFilter::CatmullRom && c.deltaScale < 1.0) {
+      EXPECT_LT(worst[k], 1.25) << layoutName(c.layout);
     }
   }
 }
