@@ -9,9 +9,14 @@
 set -u
 mode=$1
 command -v xvfb-run >/dev/null 2>&1 || { echo "xvfb-run not installed: skipped"; exit 77; }
+# One X server for a whole mode (its start costs seconds): the script runs itself under
+# xvfb-run once, and every window of the mode opens on that display.
+if [ -z "${OCC_GPU_XVFB:-}" ]; then
+  OCC_GPU_XVFB=1 ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    exec xvfb-run -a -s "-screen 0 1280x800x24" sh "$0" "$@"
+fi
 xvfb() {
-  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
-    xvfb-run -a -s "-screen 0 1280x800x24" "$@"
+  "$@"
 }
 case $mode in
   gl)
