@@ -6,7 +6,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 namespace occ {
@@ -20,18 +23,28 @@ std::vector<Layout> levelLayouts(const Layout& base) {
 
 namespace {
 
-// Bilinear tap at continuous pixel coordinates, clamped to the image (double: off the hot path).
-void bilinear(const EnvMap& m, double px, double py, double rgb[3]) {
-  const int w = m.width(), h = m.height();
+// A bilinear tap at continuous pixel coordinates, clamped to the image (double: off the hot
+// path): texels (i, j), (i1, j), (i, j1), (i1, j1) and the weights.
+struct Tap {
+  int i = 0, i1 = 0, j = 0, j1 = 0;
+  double fx = 0, fy = 0;
+};
+
+Tap tapAt(int w, int h, double px, double py) {
   const double x = std::clamp(px - 0.5, 0.0, double(w - 1));
   const double y = std::clamp(py - 0.5, 0.0, double(h - 1));
-  const int i = std::min(int(x), std::max(w - 2, 0)), j = std::min(int(y), std::max(h - 2, 0));
-  const double fx = x - i, fy = y - j;
-  const int i1 = std::min(i + 1, w - 1), j1 = std::min(j + 1, h - 1);
-  const float *a = m.texel(i, j), *b = m.texel(i1, j), *c = m.texel(i, j1), *d = m.texel(i1, j1);
+  Tap t;
+  t.i = std::min(int(x), std::max(w - 2, 0)), t.j = std::min(int(y), std::max(h - 2, 0));
+  t.fx = x - t.i, t.fy = y - t.j;
+  t.i1 = std::min(t.i + 1, w - 1), t.j1 = std::min(t.j + 1, h - 1);
+  return t;
+}
+
+void blend(const Tap& t, const float* a, const float* b, const float* c, const float* d,
+           double rgb[3]) {
   for (int k = 0; k < 3; ++k)
-    rgb[k] = (1 - fy) * ((1 - fx) * double(a[k]) + fx * double(b[k])) +
-             fy * ((1 - fx) * double(c[k]) + fx * double(d[k]));
+    rgb[k] = (1 - t.fy) * ((1 - t.fx) * double(a[k]) + t.fx * double(b[k])) +
+             t.fy * ((1 - t.fx) * double(c[k]) + t.fx * double(d[k]));
 }
 
 // One axis of the box filter: for each texel index of the coarser level along it (the whole
@@ -78,67 +91,217 @@ Axis axis(int parts, int coarsePart, int finerPart, int guard) {
   return a;
 }
 
+// What the box filter of one level needs, shared by nextLevel and NextLevelStream.
+struct Plan {
+  Layout fine, coarse;
+  detail::Parts pf, pc;
+  Axis ax, ay;
+  bool clover = false;
+  int N = 0;
+
+  explicit Plan(const Layout& fl)
+      : fine(fl),
+        coarse(Layout::fromDelta(fl.kind(), fl.delta() * 2.0, fl.guard())),
+        pf(detail::partsOf(fine)),
+        pc(detail::partsOf(coarse)),
+        ax(axis(pc.nx, pc.pw, pf.pw, fl.guard())),
+        ay(axis(pc.ny, pc.ph, pf.ph, fl.guard())),
+        // Clover's squares are two parametrisations, split by their diagonals |b| = |a| (the XZ
+        // part where |b| <= |a|, the XY part beyond), which disagree there: texels within 3
+        // texels of a diagonal take the exact path too. (Octahedral's warp makes the two agree
+        // on the diagonals.)
+        clover(fl.kind() == LayoutKind::Clover),
+        N(pc.pw - 2 * fl.guard()) {}
+
+  // The outer guard texels, whose taps would leave the finer band, and clover's diagonals.
+  bool exact(int i, int j) const {
+    if (ay.taps[std::size_t(j)].n == 0 || ax.taps[std::size_t(i)].n == 0) return true;
+    if (!clover) return false;
+    const double x = (i % pc.pw) + 0.5 - fine.guard(), y = j + 0.5 - fine.guard();
+    const double a = x * kPi / N - kHalfPi, b = kHalfPi - y * kPi / N;
+    return std::abs(std::abs(b) - std::abs(a)) < 3.0 * kPi / N;
+  }
+
+  // Where the exact path of texel (i, j) takes its tap q: the direction of the quarter-texel
+  // centre, in the finer level's pixels.
+  Vec2d exactTapAt(int i, int j, int q) const {
+    return fine.toPixel(coarse.direction(i + 0.25 + 0.5 * (q & 1), j + 0.25 + 0.5 * (q >> 1)));
+  }
+
+  // Every texel of coarse row j but the exact ones, into out (the row), from the finer rows it
+  // reaches (rows[b] = finer row ay.taps[j].first + b); row: fine width * 3 floats of scratch.
+  void fastRow(int j, const float* const* rows, std::vector<float>& row, float* out) const {
+    const Axis::Taps& ty = ay.taps[std::size_t(j)];
+    if (ty.n == 0) return;
+    // The finer rows this row reaches, blended into one; then its texels along x.
+    const float* s = rows[0];
+    for (std::size_t k = 0; k < row.size(); ++k) row[k] = ty.w[0] * s[k];
+    for (int b = 1; b < ty.n; ++b) {
+      s = rows[b];
+      for (std::size_t k = 0; k < row.size(); ++k) row[k] += ty.w[b] * s[k];
+    }
+    for (int i = 0; i < coarse.width(); ++i) {
+      if (exact(i, j)) continue;
+      const Axis::Taps& tx = ax.taps[std::size_t(i)];
+      const float* b = row.data() + std::size_t(tx.first) * 3;
+      float c[3] = {tx.w[0] * b[0], tx.w[0] * b[1], tx.w[0] * b[2]};
+      for (int a = 1; a < tx.n; ++a)
+        for (int k = 0; k < 3; ++k) c[k] += tx.w[a] * b[3 * a + k];
+      float* o = out + std::size_t(i) * 3;
+      o[0] = c[0], o[1] = c[1], o[2] = c[2];
+    }
+  }
+};
+
 }  // namespace
 
 EnvMap nextLevel(const EnvMap& finer) {
-  const Layout& fl = finer.layout;
-  EnvMap lv =
-      allocateEnvMap(Layout::fromDelta(fl.kind(), fl.delta() * 2.0, fl.guard()), Fill::None);
+  const Plan plan(finer.layout);
+  EnvMap lv = allocateEnvMap(plan.coarse, Fill::None);
   lv.meta = finer.meta;
-  const int w = lv.width(), h = lv.height(), fw = finer.width();
-  const detail::Parts pf = detail::partsOf(fl), pc = detail::partsOf(lv.layout);
-  const Axis ax = axis(pc.nx, pc.pw, pf.pw, fl.guard());
-  const Axis ay = axis(pc.ny, pc.ph, pf.ph, fl.guard());
-  // Clover's squares are two parametrisations, split by their diagonals |b| = |a| (the XZ part
-  // where |b| <= |a|, the XY part beyond), which disagree there: texels within 3 texels of a
-  // diagonal take the exact path too. (Octahedral's warp makes the two agree on the diagonals.)
-  const bool clover = fl.kind() == LayoutKind::Clover;
-  const int N = pc.pw - 2 * fl.guard();
-  auto nearDiagonal = [&](int i, int j) {
-    const double x = (i % pc.pw) + 0.5 - fl.guard(), y = j + 0.5 - fl.guard();
-    const double a = x * kPi / N - kHalfPi, b = kHalfPi - y * kPi / N;
-    return std::abs(std::abs(b) - std::abs(a)) < 3.0 * kPi / N;
-  };
+  const int w = lv.width(), h = lv.height(), fw = finer.width(), fh = finer.height();
   tbb::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& r) {
     std::vector<float> row(std::size_t(fw) * 3);
     for (int j = r.begin(); j != r.end(); ++j) {
-      const Axis::Taps& ty = ay.taps[std::size_t(j)];
-      if (ty.n > 0) {
-        // The finer rows this row reaches, blended into one; then its texels along x.
-        const float* s = finer.texel(0, ty.first);
-        for (std::size_t k = 0; k < row.size(); ++k) row[k] = ty.w[0] * s[k];
-        for (int b = 1; b < ty.n; ++b) {
-          s = finer.texel(0, ty.first + b);
-          for (std::size_t k = 0; k < row.size(); ++k) row[k] += ty.w[b] * s[k];
-        }
-      }
+      const Axis::Taps& ty = plan.ay.taps[std::size_t(j)];
+      const float* rows[4] = {};
+      for (int b = 0; b < ty.n; ++b) rows[b] = finer.texel(0, ty.first + b);
+      plan.fastRow(j, rows, row, lv.texel(0, j));
+      // The exact texels: the mean of four bilinear taps of the finer level at the directions
+      // of the quarter-texel centres.
       for (int i = 0; i < w; ++i) {
-        const Axis::Taps& tx = ax.taps[std::size_t(i)];
-        float* o = lv.texel(i, j);
-        if (ty.n > 0 && tx.n > 0 && !(clover && nearDiagonal(i, j))) {
-          const float* b = row.data() + std::size_t(tx.first) * 3;
-          float c[3] = {tx.w[0] * b[0], tx.w[0] * b[1], tx.w[0] * b[2]};
-          for (int a = 1; a < tx.n; ++a)
-            for (int k = 0; k < 3; ++k) c[k] += tx.w[a] * b[3 * a + k];
-          o[0] = c[0], o[1] = c[1], o[2] = c[2];
-          continue;
-        }
-        // The outer guard texels, whose taps would leave the finer band (and clover's
-        // diagonals): the mean of four bilinear taps of the finer level at the directions of
-        // the quarter-texel centres.
+        if (!plan.exact(i, j)) continue;
         double sum[3] = {0, 0, 0};
         for (int q = 0; q < 4; ++q) {
-          const Vec3d d = lv.layout.direction(i + 0.25 + 0.5 * (q & 1), j + 0.25 + 0.5 * (q >> 1));
-          const Vec2d p = fl.toPixel(d);
+          const Vec2d p = plan.exactTapAt(i, j, q);
+          const Tap t = tapAt(fw, fh, p.x, p.y);
           double c[3];
-          bilinear(finer, p.x, p.y, c);
+          blend(t, finer.texel(t.i, t.j), finer.texel(t.i1, t.j), finer.texel(t.i, t.j1),
+                finer.texel(t.i1, t.j1), c);
           for (int k = 0; k < 3; ++k) sum[k] += c[k];
         }
+        float* o = lv.texel(i, j);
         for (int k = 0; k < 3; ++k) o[k] = float(0.25 * sum[k]);
       }
     }
   });
   return lv;
+}
+
+struct NextLevelStream::Impl {
+  explicit Impl(const Layout& finer) : plan(finer), level(allocateEnvMap(plan.coarse, Fill::None)) {
+    const int w = level.width(), h = level.height();
+    const int fw = plan.fine.width(), fh = plan.fine.height();
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        if (!plan.exact(i, j)) continue;
+        const auto texel = std::uint32_t(exact.size());
+        exact.push_back({i, j});
+        for (int q = 0; q < 4; ++q) {
+          const Vec2d p = plan.exactTapAt(i, j, q);
+          const Tap t = tapAt(fw, fh, p.x, p.y);
+          const std::uint32_t slot = (texel * 4 + std::uint32_t(q)) * 4;
+          taps.push_back(t);
+          needs.push_back({t.j, t.i, slot});
+          needs.push_back({t.j, t.i1, slot + 1});
+          needs.push_back({t.j1, t.i, slot + 2});
+          needs.push_back({t.j1, t.i1, slot + 3});
+        }
+      }
+    std::sort(needs.begin(), needs.end(), [](const Need& a, const Need& b) { return a.y < b.y; });
+    values.resize(exact.size() * 4 * 4 * 3);
+  }
+
+  // A finer texel an exact tap reads: row y, column x, into values[slot * 3].
+  struct Need {
+    int y, x;
+    std::uint32_t slot;
+  };
+  Plan plan;
+  EnvMap level;
+  std::vector<std::array<int, 2>> exact;  // (i, j) of the exact texels
+  std::vector<Tap> taps;                  // 4 per exact texel
+  std::vector<Need> needs;                // by row
+  std::vector<float> values;              // 4 texels of 3 floats per tap
+  std::size_t nextNeed = 0;
+  std::vector<float> window;  // finer rows windowLo .. received - 1
+  int windowLo = 0, received = 0, nextRow = 0;
+};
+
+NextLevelStream::NextLevelStream(const Layout& finer) : impl_(std::make_unique<Impl>(finer)) {}
+NextLevelStream::~NextLevelStream() = default;
+
+void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
+  Impl& s = *impl_;
+  const Plan& plan = s.plan;
+  const std::size_t fw3 = std::size_t(plan.fine.width()) * 3;
+  if (firstRow != s.received || rows < 0 || firstRow + rows > plan.fine.height())
+    throw std::logic_error("NextLevelStream: rows out of order");
+  const int end = firstRow + rows;
+  // The texels the exact taps read from these rows.
+  std::size_t n = s.nextNeed;
+  while (n < s.needs.size() && s.needs[n].y < end) ++n;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(s.nextNeed, n, 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                        const Impl::Need& e = s.needs[k];
+                        const float* t =
+                            rgb + std::size_t(e.y - firstRow) * fw3 + std::size_t(e.x) * 3;
+                        float* o = s.values.data() + std::size_t(e.slot) * 3;
+                        o[0] = t[0], o[1] = t[1], o[2] = t[2];
+                      }
+                    });
+  s.nextNeed = n;
+  s.window.insert(s.window.end(), rgb, rgb + std::size_t(rows) * fw3);
+  s.received = end;
+  // The coarse rows whose finer rows are all here.
+  const int h = s.level.height();
+  int last = s.nextRow;
+  while (last < h) {
+    const Axis::Taps& ty = plan.ay.taps[std::size_t(last)];
+    if (ty.n > 0 && ty.first + ty.n > end) break;
+    ++last;
+  }
+  auto finerRow = [&](int y) { return s.window.data() + std::size_t(y - s.windowLo) * fw3; };
+  tbb::parallel_for(tbb::blocked_range<int>(s.nextRow, last, 4),
+                    [&](const tbb::blocked_range<int>& r) {
+                      std::vector<float> row(fw3);
+                      for (int j = r.begin(); j != r.end(); ++j) {
+                        const Axis::Taps& ty = plan.ay.taps[std::size_t(j)];
+                        const float* rows[4] = {};
+                        for (int b = 0; b < ty.n; ++b) rows[b] = finerRow(ty.first + b);
+                        plan.fastRow(j, rows, row, s.level.texel(0, j));
+                      }
+                    });
+  s.nextRow = last;
+  // Keep the finer rows from the first the next coarse row reaches.
+  const int keep = last < h ? std::min(end, plan.ay.taps[std::size_t(last)].first) : end;
+  s.window.erase(s.window.begin(),
+                 s.window.begin() + std::ptrdiff_t(std::size_t(keep - s.windowLo) * fw3));
+  s.windowLo = keep;
+}
+
+EnvMap NextLevelStream::finish(const MapMetadata& meta) {
+  Impl& s = *impl_;
+  if (s.received != s.plan.fine.height() || s.nextRow != s.level.height())
+    throw std::logic_error("NextLevelStream: finished before every row was added");
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.exact.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t e = r.begin(); e != r.end(); ++e) {
+                        double sum[3] = {0, 0, 0};
+                        for (std::size_t q = 0; q < 4; ++q) {
+                          const float* v = s.values.data() + (e * 4 + q) * 12;
+                          double c[3];
+                          blend(s.taps[e * 4 + q], v, v + 3, v + 6, v + 9, c);
+                          for (int k = 0; k < 3; ++k) sum[k] += c[k];
+                        }
+                        float* o = s.level.texel(s.exact[e][0], s.exact[e][1]);
+                        for (int k = 0; k < 3; ++k) o[k] = float(0.25 * sum[k]);
+                      }
+                    });
+  EnvMap out = std::move(s.level);
+  out.meta = meta;
+  return out;
 }
 
 }  // namespace occ

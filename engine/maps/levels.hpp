@@ -15,6 +15,7 @@
 
 #include "engine/maps/env_map.hpp"
 
+#include <memory>
 #include <vector>
 
 namespace occ {
@@ -31,5 +32,29 @@ std::vector<Layout> levelLayouts(const Layout& base);
 // Layout::fromDelta(kind, 2 * delta, finer.layout.guard()). Parallel and deterministic (the same
 // texels whatever the thread count); meta is copied.
 EnvMap nextLevel(const EnvMap& finer);
+
+// nextLevel of a finer level that arrives in bands of rows (a writer streaming level 0), bit for
+// bit the same texels. It holds the coarser level whole (a quarter of the finer one), the two or
+// three finer rows the next coarse row still needs, and, for the texels whose taps go through
+// the mapping (the outer guard ring, clover's diagonals), the finer texels those taps read,
+// picked out of the bands as they pass.
+class NextLevelStream {
+ public:
+  explicit NextLevelStream(const Layout& finer);
+  ~NextLevelStream();
+  NextLevelStream(const NextLevelStream&) = delete;
+  NextLevelStream& operator=(const NextLevelStream&) = delete;
+
+  // Finer rows firstRow .. firstRow + rows - 1 (width * 3 floats a row), every row once, in
+  // order from row 0. Computes the coarser rows they complete, in parallel.
+  void addRows(int firstRow, int rows, const float* rgb);
+
+  // The coarser level (meta as given), once every finer row has been added.
+  EnvMap finish(const MapMetadata& meta);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace occ

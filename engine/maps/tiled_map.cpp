@@ -1,5 +1,7 @@
 #include "engine/maps/tiled_map.hpp"
 
+#include "engine/maps/tiled_map_detail.hpp"
+
 #include "engine/io/atomic_write.hpp"
 #include "engine/maps/convert.hpp"
 #include "engine/maps/levels.hpp"
@@ -38,7 +40,6 @@ bool validTileSize(int t) {
 }
 
 namespace {
-
 std::string tileName(int level, int tx, int ty) {
   return "tile (" + std::to_string(tx) + ", " + std::to_string(ty) + ") of level " +
          std::to_string(level);
@@ -224,16 +225,18 @@ class NamedSource final : public TileSource {
 
 // ---- Writing --------------------------------------------------------------------------------
 
-// What half stores: clamped to its range (the float -> half conversion would make a bright sun
-// Inf), rounded to its 11 bits. From every core (130 M values of an 8192-wide map took 0.6 s in
-// one thread).
-void roundToHalf(EnvMap& m) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.rgb.size(), std::size_t(1) << 16),
+}  // namespace
+
+void detail::roundToHalf(float* p, std::size_t n) {
+  // From every core (130 M values of an 8192-wide map took 0.6 s in one thread).
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, std::size_t(1) << 16),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t k = r.begin(); k != r.end(); ++k)
-                        m.rgb[k] = float(Imath::half(std::clamp(m.rgb[k], -65504.0f, 65504.0f)));
+                        p[k] = float(Imath::half(std::clamp(p[k], -65504.0f, 65504.0f)));
                     });
 }
+
+namespace {
 
 Imf::Header levelHeader(const Layout& base, const Layout& l, const MapMetadata& meta, int level,
                         int levels, int tileSize) {
@@ -264,81 +267,116 @@ Imf::Header levelHeader(const Layout& base, const Layout& l, const MapMetadata& 
   return h;
 }
 
+}  // namespace
+
+void detail::writeTileRows(Imf::TiledOutputPart& part, const float* src, int y0, int rows, int w,
+                           bool half, std::vector<Imath::half>& halves) {
+  const int T = part.tileYSize(), tilesX = part.numXTiles(0);
+  for (int r0 = 0; r0 < rows; r0 += T) {
+    // OpenEXR writes a channel from a slice of its own type: half maps go through a row of tiles
+    // converted to half (exactly: the texels are rounded already).
+    const int n = std::min(T, rows - r0);
+    const float* p = src + std::size_t(r0) * w * 3;
+    const std::size_t count = std::size_t(n) * w * 3;
+    if (half) {
+      halves.resize(count);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, std::size_t(1) << 15),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                            halves[i] = Imath::half(p[i]);
+                        });
+    }
+    const char* px =
+        half ? reinterpret_cast<const char*>(halves.data()) : reinterpret_cast<const char*>(p);
+    const std::size_t xs = 3 * (half ? sizeof(Imath::half) : sizeof(float));
+    Imf::FrameBuffer fb;
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c)
+      fb.insert(names[c], Imf::Slice::Make(half ? Imf::HALF : Imf::FLOAT, px + c * (xs / 3),
+                                           Imath::V2i(0, y0 + r0), w, n, xs, xs * std::size_t(w)));
+    part.setFrameBuffer(fb);
+    const int ty = (y0 + r0) / T;
+    part.writeTiles(0, tilesX - 1, ty, ty);  // compressed on OpenEXR's threads
+  }
+}
+
+void detail::checkWritten(const std::string& path, const std::string& tmp, int levels,
+                          int tileSize) {
+  // OpenEXR writes the tile offset tables when the file closes and cannot report a failure
+  // there (a full disk): read them back before the file replaces the target.
+  try {
+    const MapHeader h = readMapHeader(tmp);
+    if (!h.tiled || h.levels != levels || h.tileSize != tileSize)
+      throw MapError(tmp + ": not the tiled map written");
+    std::vector<TileLevel> grid;
+    for (const Layout& l : levelLayouts(h.layout)) grid.push_back(tileLevel(l, h.tileSize));
+    checkTileTables(tmp, grid);
+  } catch (const std::exception& e) {
+    throw MapError(path + ": the written file does not read back: " + what(e));
+  }
+}
+
+std::vector<Imf::Header> detail::levelHeaders(const Layout& base, const MapMetadata& meta,
+                                              int tileSize) {
+  const std::vector<Layout> layouts = levelLayouts(base);
+  const int n = int(layouts.size());
+  std::vector<Imf::Header> headers;
+  for (int k = 0; k < n; ++k)
+    headers.push_back(levelHeader(base, layouts[std::size_t(k)], meta, k, n, tileSize));
+  return headers;
+}
+
+void detail::writeCoarserLevels(Imf::MultiPartOutputFile& file, EnvMap level, int first,
+                                const ProgressFn& progress, double done, double total) {
+  const bool half = level.meta.pixelType == PixelType::Half;
+  std::vector<Imath::half> halves;
+  for (int k = first; k < file.parts(); ++k) {
+    if (k > first) level = nextLevel(level);
+    if (half) roundToHalf(level.rgb.data(), level.rgb.size());
+    Imf::TiledOutputPart part(file, k);
+    const int T = part.tileYSize(), w = level.width(), h = level.height();
+    for (int y0 = 0; y0 < h; y0 += T) {
+      const int rows = std::min(T, h - y0);
+      writeTileRows(part, level.rgb.data() + std::size_t(y0) * w * 3, y0, rows, w, half, halves);
+      done += double(rows) * w;
+      if (progress) progress(std::min(1.0, done / total));
+    }
+  }
+}
+
+namespace {
+
 // Writes base (guard kRenderGuard, texels as stored) and the levels made from it, each level
 // computed from the previous one as stored.
 void writeLevels(const EnvMap& base, const std::string& path, int tileSize,
                  const ProgressFn& progress) {
   initExrThreads();
-  const std::vector<Layout> layouts = levelLayouts(base.layout);
-  const int n = int(layouts.size());
-  const bool half = base.meta.pixelType == PixelType::Half;
-  std::vector<Imf::Header> headers;
+  const std::vector<Imf::Header> headers = levelHeaders(base.layout, base.meta, tileSize);
+  const int n = int(headers.size());
   double total = 0;
-  for (int k = 0; k < n; ++k) {
-    headers.push_back(levelHeader(base.layout, layouts[std::size_t(k)], base.meta, k, n, tileSize));
-    total += double(layouts[std::size_t(k)].texelCount());
-  }
+  for (const Layout& l : levelLayouts(base.layout)) total += double(l.texelCount());
   writeFileAtomically(path, [&](const std::string& tmp) {
     try {
       Imf::MultiPartOutputFile file(tmp.c_str(), headers.data(), n, false,
                                     Imf::globalThreadCount());
-      EnvMap coarser;
-      const EnvMap* level = &base;
+      const bool half = base.meta.pixelType == PixelType::Half;
       std::vector<Imath::half> halves;
-      double done = 0;
-      for (int k = 0; k < n; ++k) {
-        if (k > 0) {
-          EnvMap next = nextLevel(*level);
-          if (half) roundToHalf(next);
-          coarser = std::move(next);
-          level = &coarser;
-        }
-        Imf::TiledOutputPart part(file, k);
-        const int w = level->width(), tilesX = part.numXTiles(0), tilesY = part.numYTiles(0);
-        for (int ty = 0; ty < tilesY; ++ty) {
-          // OpenEXR writes a channel from a slice of its own type: half maps go through a row
-          // of tiles converted to half (exactly: the texels are rounded already).
-          const int y0 = ty * tileSize, rows = std::min(tileSize, level->height() - y0);
-          const float* src = level->rgb.data() + std::size_t(y0) * w * 3;
-          const std::size_t n = std::size_t(rows) * w * 3;
-          if (half) {
-            halves.resize(n);
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, std::size_t(1) << 15),
-                              [&](const tbb::blocked_range<std::size_t>& r) {
-                                for (std::size_t i = r.begin(); i != r.end(); ++i)
-                                  halves[i] = Imath::half(src[i]);
-                              });
-          }
-          const char* px = half ? reinterpret_cast<const char*>(halves.data())
-                                : reinterpret_cast<const char*>(src);
-          const std::size_t xs = 3 * (half ? sizeof(Imath::half) : sizeof(float));
-          Imf::FrameBuffer fb;
-          const char* names[3] = {"R", "G", "B"};
-          for (int c = 0; c < 3; ++c)
-            fb.insert(names[c],
-                      Imf::Slice::Make(half ? Imf::HALF : Imf::FLOAT, px + c * (xs / 3),
-                                       Imath::V2i(0, y0), w, rows, xs, xs * std::size_t(w)));
-          part.setFrameBuffer(fb);
-          part.writeTiles(0, tilesX - 1, ty, ty);  // compressed on OpenEXR's threads
-          done += double(rows) * w;
-          if (progress) progress(std::min(1.0, done / total));
+      {
+        Imf::TiledOutputPart part(file, 0);
+        const int w = base.width(), h = base.height();
+        for (int y0 = 0; y0 < h; y0 += tileSize) {
+          const int rows = std::min(tileSize, h - y0);
+          writeTileRows(part, base.rgb.data() + std::size_t(y0) * w * 3, y0, rows, w, half, halves);
+          if (progress) progress(std::min(1.0, double(y0 + rows) * w / total));
         }
       }
+      if (n > 1)
+        writeCoarserLevels(file, nextLevel(base), 1, progress, double(base.layout.texelCount()),
+                           total);
     } catch (const std::exception& e) {
       throw MapError(path + ": cannot write: " + what(e));
     }
-    // OpenEXR writes the tile offset tables when the file closes and cannot report a failure
-    // there (a full disk): read them back before the file replaces the target.
-    try {
-      const MapHeader h = readMapHeader(tmp);
-      if (!h.tiled || h.levels != n || h.tileSize != tileSize)
-        throw MapError(tmp + ": not the tiled map written");
-      std::vector<TileLevel> grid;
-      for (const Layout& l : levelLayouts(h.layout)) grid.push_back(tileLevel(l, h.tileSize));
-      checkTileTables(tmp, grid);
-    } catch (const std::exception& e) {
-      throw MapError(path + ": the written file does not read back: " + what(e));
-    }
+    checkWritten(path, tmp, n, tileSize);
   });
 }
 
@@ -373,7 +411,7 @@ void writeMap(const EnvMap& map, const std::string& path, const ProgressFn& prog
 void writeMap(EnvMap&& map, const std::string& path, const ProgressFn& progress, int tileSize) {
   checkWritable(map, path, tileSize);
   if (map.layout.guard() != kRenderGuard) map = withGuard(map, kRenderGuard);
-  if (map.meta.pixelType == PixelType::Half) roundToHalf(map);
+  if (map.meta.pixelType == PixelType::Half) roundToHalf(map.rgb.data(), map.rgb.size());
   writeLevels(map, path, tileSize, progress);
 }
 
