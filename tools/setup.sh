@@ -7,9 +7,9 @@
 #   tools/setup.sh            set up and build
 #   tools/setup.sh demo       ... then play the demo house tour (recording + contact sheet in out/)
 #   tools/setup.sh test       ... then run the test suite (CTest)
-#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there,
-#                             and build-tsan/ (ThreadSanitizer) for the tile cache's and the
-#                             streaming tests only
+#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there
+#   tools/setup.sh tsan       ... then build-tsan/ (ThreadSanitizer): the tile cache's and the
+#                             streaming tests only (not passing yet: see the tsan action)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -114,6 +114,12 @@ case "$ACTION" in
       LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp:print_suppressions=0" \
       ctest --output-on-failure -j "$JOBS" --timeout 900
     cd "$ROOT"
+    ;;
+  tsan)
+    # Not part of CI yet: libtbb is not built with -fsanitize=thread, so TSAN cannot see its
+    # joins and reports races on stack memory a TBB worker touched before the caller reused it
+    # (first seen in TileCache.OpenReadsTheCoarseLevelsAndKeepsThemResident, nextLevel's
+    # parallel_for). The cache's own decoder threads are std::threads TSAN does see.
     # ThreadSanitizer over what shares memory between threads by design: the tile cache (its
     # decoders, publication under the frame lock), streamed frames and the node cache's
     # background opens. Only the three test binaries that hold those tests are built; no viewer.
@@ -126,5 +132,5 @@ case "$ACTION" in
     build-tsan/tests/occ_test_render --gtest_filter='StreamedMap.*:StreamedMapStress.*'
     build-tsan/tests/occ_test_tour --gtest_filter='NodeCache.*:Session*.*:TourScale.*'
     ;;
-  *) log "unknown action '$ACTION' (build | demo | test | sanitize)"; exit 2 ;;
+  *) log "unknown action '$ACTION' (build | demo | test | sanitize | tsan)"; exit 2 ;;
 esac
