@@ -7,9 +7,11 @@
 #   tools/setup.sh            set up and build
 #   tools/setup.sh demo       ... then play the demo house tour (recording + contact sheet in out/)
 #   tools/setup.sh test       ... then run the test suite (CTest)
-#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there
-#   tools/setup.sh tsan       ... then build-tsan/ (ThreadSanitizer): the tile cache's and the
-#                             streaming tests only (not passing yet: see the tsan action)
+#   tools/setup.sh sanitize   ... then build build-asan/ (ASan + UBSan) and run the suite there,
+#                             then the ThreadSanitizer run below
+#   tools/setup.sh tsan       ... then build-tsan/ (ThreadSanitizer) and run the tests of what
+#                             shares memory between threads: the tile cache, streamed frames,
+#                             the node cache
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -92,6 +94,26 @@ configure_and_build_targets() {  # DIR "TARGETS" [cmake args...]: only these tar
   fi
 }
 
+# ThreadSanitizer over what shares memory between threads by design: the tile cache (its decoder
+# threads, publication under the frame lock), streamed frames and the node cache's background
+# opens. Only the three test binaries that hold those tests are built; no viewer. oneTBB runs
+# serially in these binaries (tests/tbb_under_tsan.cpp says why), so what TSAN checks is the
+# project's own threads; tests/tsan.supp lists what is not instrumented.
+run_tsan() {
+  configure_and_build_targets build-tsan "occ_test_maps occ_test_render occ_test_tour" \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+    -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
+    -DOCC_BUILD_VIEWER=OFF
+  log "ThreadSanitizer: the tile cache, streamed frames, the node cache"
+  local opts="halt_on_error=1 second_deadlock_stack=1 suppressions=$ROOT/tests/tsan.supp"
+  TSAN_OPTIONS=$opts build-tsan/tests/occ_test_maps \
+    --gtest_filter='TileCache.*:TileUse.*:TiledMap.*:-TiledMapBench.*'
+  TSAN_OPTIONS=$opts build-tsan/tests/occ_test_render \
+    --gtest_filter='StreamedMap.*:StreamedMapStress.*'
+  TSAN_OPTIONS=$opts build-tsan/tests/occ_test_tour \
+    --gtest_filter='NodeCache.*:Session*.*:TourScale.*'
+}
+
 configure_and_build build -DCMAKE_BUILD_TYPE=Release
 
 case "$ACTION" in
@@ -114,23 +136,8 @@ case "$ACTION" in
       LSAN_OPTIONS="suppressions=$ROOT/tests/lsan.supp:print_suppressions=0" \
       ctest --output-on-failure -j "$JOBS" --timeout 900
     cd "$ROOT"
+    run_tsan
     ;;
-  tsan)
-    # Not part of CI yet: libtbb is not built with -fsanitize=thread, so TSAN cannot see its
-    # joins and reports races on stack memory a TBB worker touched before the caller reused it
-    # (first seen in TileCache.OpenReadsTheCoarseLevelsAndKeepsThemResident, nextLevel's
-    # parallel_for). The cache's own decoder threads are std::threads TSAN does see.
-    # ThreadSanitizer over what shares memory between threads by design: the tile cache (its
-    # decoders, publication under the frame lock), streamed frames and the node cache's
-    # background opens. Only the three test binaries that hold those tests are built; no viewer.
-    configure_and_build_targets build-tsan "occ_test_maps occ_test_render occ_test_tour" \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-      -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
-      -DOCC_BUILD_VIEWER=OFF
-    export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$ROOT/tests/tsan.supp"
-    build-tsan/tests/occ_test_maps --gtest_filter='TileCache.*:TileUse.*:TiledMap.*:-TiledMapBench.*'
-    build-tsan/tests/occ_test_render --gtest_filter='StreamedMap.*:StreamedMapStress.*'
-    build-tsan/tests/occ_test_tour --gtest_filter='NodeCache.*:Session*.*:TourScale.*'
-    ;;
+  tsan) run_tsan ;;
   *) log "unknown action '$ACTION' (build | demo | test | sanitize | tsan)"; exit 2 ;;
 esac

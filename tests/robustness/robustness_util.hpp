@@ -58,8 +58,15 @@ inline std::string nestedBlockSequences(int depth) {
 inline std::string aliasBomb(const std::string& prefix, const std::string& key) {
   std::string s = prefix + "a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
   for (int i = 1; i < 10; ++i) {
-    const std::string p = "*a" + std::to_string(i - 1);
-    s += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    // Appended piece by piece: `"*a" + std::to_string(...)` trips GCC 12's -Wrestrict false
+    // positive (https://gcc.gnu.org/bugzilla/show_bug.cgi?id=105329).
+    std::string p = "*a";
+    p += std::to_string(i - 1);
+    s += 'a';
+    s += std::to_string(i);
+    s += ": &a";
+    s += std::to_string(i);
+    s += " [";
     for (int j = 0; j < 10; ++j) s += (j ? ", " : "") + p;
     s += "]\n";
   }

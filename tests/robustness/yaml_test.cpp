@@ -78,9 +78,13 @@ SceneResult sceneFrom(const std::string& name, const std::string& bytes) {
 
 // Every problem of a failed scene names the file, with a place.
 void expectAllPlaced(const SceneResult& r) {
-  for (const std::string& p : r.problems)
-    EXPECT_TRUE(std::regex_search(p, std::regex("^" + std::regex_replace(r.path, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") + R"(:\d+:\d+: )")))
-        << p.substr(0, 300);
+  // Built piece by piece: `"^" + std::regex_replace(...)` trips GCC 12's -Wrestrict false
+  // positive (https://gcc.gnu.org/bugzilla/show_bug.cgi?id=105329).
+  std::string placed = "^";
+  placed += std::regex_replace(r.path, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
+  placed += R"(:\d+:\d+: )";
+  const std::regex re(placed);
+  for (const std::string& p : r.problems) EXPECT_TRUE(std::regex_search(p, re)) << p.substr(0, 300);
 }
 
 constexpr std::size_t kTenMegabytes = std::size_t(10) << 20;

@@ -65,7 +65,12 @@ TEST(TourScale, TwoHundredNodesWalkedEndToEndStayWithinTheBudget) {
   TourLoad l = parseTour(gridTour(n, cols), std::string(OCC_TEST_TMP) + "/scale/tour.yaml", lo);
   ASSERT_TRUE(l.ok()) << joinDiagnostics(l.diagnostics);
   // Each node its own path (the maps are in memory): 200 distinct cache entries.
-  for (int i = 0; i < n; ++i) l.tour.nodes[i].map += "#" + std::to_string(i);
+  for (int i = 0; i < n; ++i) {
+    // Appended in two steps: `"#" + std::to_string(i)` trips GCC 12's -Wrestrict false positive
+    // (https://gcc.gnu.org/bugzilla/show_bug.cgi?id=105329).
+    l.tour.nodes[i].map += '#';
+    l.tour.nodes[i].map += std::to_string(i);
+  }
   auto tour = std::make_shared<const Tour>(std::move(l.tour));
 
   occ::test::FakeMaps fake;
