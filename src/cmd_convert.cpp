@@ -1,9 +1,12 @@
 // occ convert IN OUT: an equirectangular image (any format OpenImageIO reads) or an OCC map of any
 // layout, into a tiled multi-resolution OCC map file of any layout (docs/map-format.md).
+#include "engine/diag/format.hpp"
 #include "engine/io/path.hpp"
 #include "engine/maps/convert.hpp"
 #include "engine/maps/cube_input.hpp"
 #include "engine/maps/levels.hpp"
+#include "engine/maps/tiled_map.hpp"
+#include "engine/maps/tiled_map_writer.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
 
@@ -110,8 +113,9 @@ occ::cli::Register reg{
          o->in = o->cube[0];
        });
        auto* memory = app.add_option("--memory", o->memoryMiB,
-                                     "Memory budget, MiB: the input image and the output map are "
-                                     "held whole while converting, and each must fit")
+                                     "Memory budget, MiB: the output is written in bands within "
+                                     "it (one band and the map's level 1, as float); the input is "
+                                     "read whole as float and may take twice the budget")
                           ->check(CLI::Range(1.0, 1048576.0))
                           ->capture_default_str();
        app.add_option("--max-memory", o->maxMemoryGiB,
@@ -145,7 +149,7 @@ int run(const Options& o) {
   occ::PanoramaOptions popt;
   if (o.hfov > 0) popt.hfovDeg = o.hfov;
   if (o.vfov > 0) popt.vfovDeg = o.vfov;
-  popt.maxBytes = budget;
+  popt.maxBytes = 2 * budget;  // the input, whole as float
   // One bar for the whole command (reading, converting, writing: about 35 / 25 / 40 % of the
   // time for a large panorama); lines printed on the way leave it intact.
   occ::cli::ProgressBar bar("convert");
@@ -161,7 +165,7 @@ int run(const Options& o) {
     const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
     src = o.cube.empty() ? occ::loadPanoramaOrMap(o.in, popt, bar.stage(0.0, 0.35))
                          : occ::loadCubeFaces({o.cube[0], o.cube[1], o.cube[2], o.cube[3], o.cube[4], o.cube[5]},
-                                              budget, bar.stage(0.0, 0.35));
+                                              2 * budget, bar.stage(0.0, 0.35));
   }
   const double readSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
@@ -181,45 +185,60 @@ int run(const Options& o) {
   } catch (const std::exception& e) {
     throw Failure(std::string("delta ") + std::to_string(delta) + ": " + e.what());
   }
-  const std::int64_t outBytes = dst.texelCount() * 12;
+  // The output is written in bands (writeMapInBands): what it holds must fit the budget.
+  const int bandRows = occ::bandRowsFor(dst, budget);
+  const std::int64_t outBytes = occ::mapBandBytes(dst, bandRows, o.tile);
   if (outBytes > budget)
-    throw Failure(o.out + ": a " + std::to_string(dst.width()) + " x " +
-                  std::to_string(dst.height()) + " map needs " + std::to_string(outBytes >> 20) +
-                  " MiB as float, more than the budget of " + std::to_string(budget >> 20) +
-                  " MiB (--memory)");
+    throw Failure(o.out + ": writing a " + std::to_string(dst.width()) + " x " +
+                  std::to_string(dst.height()) + " map needs " +
+                  occ::formatNumber(double(outBytes) / double(1 << 20), 3) + " MiB (one band and level 1 as float), more than the budget of " +
+                  std::to_string(budget >> 20) + " MiB (--memory)");
 
-  occ::EnvMap out;
-  occ::ConvertTiming timing;
-  out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing, *occ::parseResampleFilter(o.filter));
-  const double seconds = timing.total();
-
+  // The pixel type is chosen before any texel is written, from the input: every filter's
+  // texels are weighted means of source texels with weights in [0, 1] summing to 1 (box), or
+  // are clamped to the range of the 2 x 2 source texels around each tap (catmull-rom), so no
+  // output value leaves the range of the input's (docs/map-format.md).
+  occ::MapMetadata meta = src.meta;
   std::string why;
   if (o.pixelType == "auto") {
-    const auto choice = occ::chooseMapPixelType(out);
-    out.meta.pixelType = choice.type;
-    why = choice.reason;
+    const auto choice = occ::chooseMapPixelType(src);
+    meta.pixelType = choice.type;
+    why = choice.reason + " (of the input)";
   } else {
-    out.meta.pixelType = o.pixelType == "half" ? occ::PixelType::Half : occ::PixelType::Float;
+    meta.pixelType = o.pixelType == "half" ? occ::PixelType::Half : occ::PixelType::Float;
     why = o.pixelType + ": as --pixel-type asks";
-    if (out.meta.pixelType == occ::PixelType::Half) {
-      const auto choice = occ::chooseMapPixelType(out);
-      if (choice.type == occ::PixelType::Float) why += " (" + choice.reason.substr(7) + "; values beyond 65504 are clamped)";
+    if (meta.pixelType == occ::PixelType::Half) {
+      const auto choice = occ::chooseMapPixelType(src);
+      if (choice.type == occ::PixelType::Float)
+        why += " (" + choice.reason.substr(7) + " in the input; values beyond 65504 are clamped)";
     }
   }
   say("pixel type %s\n", why.c_str());
 
   const std::string inName = o.cube.empty() ? std::filesystem::path(o.in).filename().string() : src.meta.source;
-  out.meta.source = src.meta.source.empty() || src.meta.source == inName
-                        ? inName
-                        : inName + " (from " + src.meta.source + ")";
-  out.meta.createdBy = "occ convert";
-  occ::MapStats in, converted;
-  if (o.check) in = occ::mapStats(src), converted = occ::mapStats(out);
-  src = {};  // the input is no longer needed: its memory goes before the levels are made
+  meta.source = src.meta.source.empty() || src.meta.source == inName
+                    ? inName
+                    : inName + " (from " + src.meta.source + ")";
+  meta.createdBy = "occ convert";
+  occ::MapStats in;
+  if (o.check) in = occ::mapStats(src);
   const auto t1 = Clock::now();
-  occ::writeMap(std::move(out), o.out, bar.stage(0.6, 1.0), o.tile);
+  occ::ConvertTiming timing;
+  auto bands = std::make_unique<occ::ConvertBands>(src, dst, *occ::parseResampleFilter(o.filter));
+  occ::writeMapInBands(
+      dst, meta, o.out,
+      [&](int y0, int rows, float* rgb) {
+        (*bands)(y0, rows, rgb);
+        if (y0 + rows < dst.height()) return;
+        // The input and its copies go before the coarser levels are made.
+        timing = bands->timing();
+        bands.reset();
+        src = {};
+      },
+      bandRows, bar.stage(0.35, 1.0), o.tile);
   bar.finish();
   const double writeSeconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  const double seconds = timing.total();
 
   const std::size_t levels = occ::levelLayouts(dst).size();
   std::printf(
@@ -227,18 +246,28 @@ int run(const Options& o) {
       o.out.c_str(), std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(),
       dst.guard(), levels, levels == 1 ? "" : "s", o.tile, o.tile);
   if (o.timing)
-    std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s (prepare %.3f s, allocate %.3f s, "
+    std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s (prepare %.3f s, "
                 "resample %.3f s: %.1f Mtexels/s)\n",
                 double(dst.texelCount()) * 1e-6, seconds, double(dst.texelCount()) * 1e-6 / seconds,
-                timing.prepare, timing.allocate, timing.resample,
+                timing.prepare, timing.resample,
                 double(dst.texelCount()) * 1e-6 / std::max(timing.resample, 1e-9));
   if (o.timing)
-    std::printf("read the input in %.3f s; wrote the map (levels and tiles) in %.3f s\n",
+    std::printf("read the input in %.3f s; resampled and wrote the map (bands, levels and tiles) "
+                "in %.3f s\n",
                 readSeconds, writeSeconds);
-  if (o.check)
-    std::printf("mean radiance (solid-angle weighted, luminance): in %.6g, out %.6g (%+.3f %%)\n",
+  if (o.check) {
+    // The map as written (rounded to half where it is half): its finest level that fits.
+    const auto source = occ::openTileSource(o.out);
+    int level = 0;
+    while (level + 1 < int(source->levels().size()) &&
+           source->levels()[std::size_t(level)].layout.texelCount() * 12 > budget)
+      ++level;
+    const occ::MapStats converted = occ::mapStats(occ::readLevel(*source, level));
+    std::printf("mean radiance (solid-angle weighted, luminance): in %.6g, out %.6g (%+.3f %%)%s\n",
                 in.meanLuminance, converted.meanLuminance,
-                100.0 * (converted.meanLuminance / in.meanLuminance - 1.0));
+                100.0 * (converted.meanLuminance / in.meanLuminance - 1.0),
+                level ? (" (of level " + std::to_string(level) + ")").c_str() : "");
+  }
   return 0;
 }
 

@@ -1,13 +1,16 @@
 // occ synth SCENE.yaml OUTDIR: renders the OCC map of every viewpoint of a synthetic scene
 // (engine/scene, docs/scene-format.md) into OUTDIR/<viewpoint>.exr: the ground truth whose exact
 // radiance function the engine also has.
+#include "engine/diag/format.hpp"
 #include "engine/maps/map_file.hpp"
+#include "engine/maps/tiled_map_writer.hpp"
 #include "engine/scene/scene.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -81,7 +84,9 @@ occ::cli::Register reg{
            ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096}))
            ->capture_default_str();
        app.add_option("--memory", a->memoryMiB,
-                      "Memory budget, MiB: a map is rendered whole (float RGB) and must fit")
+                      "Memory budget, MiB: a map that fits is rendered whole (float RGB), a "
+                      "larger one in bands straight into its file (one band and its level 1 "
+                      "must fit, as float)")
            ->check(CLI::Range(1.0, 1048576.0))
            ->capture_default_str();
        app.add_option("--threads", a->threads, "Render threads (0 = all cores)")
@@ -147,13 +152,20 @@ int run(const Args& a) {
       a.delta > 0
           ? occ::Layout::fromDelta(kind, a.delta, occ::kRenderGuard)
           : occ::Layout::fromWidth(kind, a.width > 0 ? a.width : kDefaultWidth, occ::kRenderGuard);
-  const std::int64_t need = layout.texelCount() * 12,
-                     budget = std::int64_t(a.memoryMiB * double(1 << 20));
+  // A map that fits the budget whole is rendered whole (its pixel type from its brightest
+  // texel); a larger one in bands straight into its file (writeMapInBands), its pixel type from
+  // the scene's radiance bound, since no texel is known before it is written.
+  const std::int64_t budget = std::int64_t(a.memoryMiB * double(1 << 20));
+  const bool whole = layout.texelCount() * 12 <= budget;
+  const int bandRows = occ::bandRowsFor(layout, budget);
+  const std::int64_t need = whole ? layout.texelCount() * 12 : occ::mapBandBytes(layout, bandRows, a.tile);
   if (need > budget)
-    throw occ::cli::Failure(a.scene + ": a " + std::to_string(layout.width()) + " x " +
+    throw occ::cli::Failure(a.scene + ": writing a " + std::to_string(layout.width()) + " x " +
                             std::to_string(layout.height()) + " map needs " +
-                            std::to_string(need >> 20) + " MiB as float, more than the budget of " +
+                            occ::formatNumber(double(need) / double(1 << 20), 3) +
+                            " MiB (one band and level 1 as float), more than the budget of " +
                             std::to_string(budget >> 20) + " MiB (--memory)");
+  const double bound = occ::radianceBound(scene);
 
   std::error_code ec;
   std::filesystem::create_directories(a.outDir, ec);
@@ -173,17 +185,35 @@ int run(const Args& a) {
   for (const occ::Viewpoint* v : todo) {
     const std::string out = (std::filesystem::path(a.outDir) / (v->name + ".exr")).string();
     const auto t0 = std::chrono::steady_clock::now();
-    occ::EnvMap map;
-    {
-      occ::cli::ProgressBar bar("synth " + v->name);
-      map = occ::renderViewpoint(scene, *v, layout, a.ss, bar.fn());
-      bar.finish();
-    }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     float peak = 0;
-    for (float x : map.rgb) peak = std::max(peak, x);
-    const bool isFloat = map.meta.pixelType == occ::PixelType::Float;
-    occ::writeMap(std::move(map), out, {}, a.tile);
+    bool isFloat = false;
+    double seconds = 0;  // rendering (in bands: rendering and writing)
+    if (whole) {
+      occ::EnvMap map;
+      {
+        occ::cli::ProgressBar bar("synth " + v->name);
+        map = occ::renderViewpoint(scene, *v, layout, a.ss, bar.fn());
+        bar.finish();
+      }
+      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (float x : map.rgb) peak = std::max(peak, x);
+      isFloat = map.meta.pixelType == occ::PixelType::Float;
+      occ::writeMap(std::move(map), out, {}, a.tile);
+    } else {
+      const occ::MapMetadata meta = occ::renderMetadata(scene, v->name, float(bound));
+      isFloat = meta.pixelType == occ::PixelType::Float;
+      occ::cli::ProgressBar bar("synth " + v->name);
+      occ::writeMapInBands(
+          layout, meta, out,
+          [&](int y0, int rows, float* rgb) {
+            occ::renderMapRows(scene, v->position, layout, a.ss, y0, rows, rgb);
+            const std::size_t n = std::size_t(rows) * std::size_t(layout.width()) * 3;
+            for (std::size_t k = 0; k < n; ++k) peak = std::max(peak, rgb[k]);
+          },
+          bandRows, bar.fn(), a.tile);
+      bar.finish();
+      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     const double rays = double(layout.texelCount()) * a.ss;
     totalSeconds += seconds;
     totalRays += rays;

@@ -9,6 +9,7 @@
 #include "engine/maps/map_file.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -78,6 +79,28 @@ std::optional<ResampleFilter> parseResampleFilter(const std::string& name);
 // with one first.
 EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress = {},
                ConvertTiming* timing = nullptr, ResampleFilter filter = kDefaultResampleFilter);
+
+// convert() band by band, for a writer that never holds the output whole (writeMapInBands,
+// engine/maps/tiled_map_writer.hpp): operator() fills rows firstRow .. firstRow + rows - 1 of the
+// map convert(src, dst, filter) returns, bit for bit, asked for in order from row 0 (the bands'
+// heights are free). Holds only the source's coarser copies (a latlong source's polar levels,
+// made when the first band needs them) and the few guard texels a band copies from another
+// (copyCoincidentGuardTexels). src must outlive it. Parallel within each band.
+class ConvertBands {
+ public:
+  ConvertBands(const EnvMap& src, const Layout& dst,
+               ResampleFilter filter = kDefaultResampleFilter);
+  ~ConvertBands();
+  ConvertBands(const ConvertBands&) = delete;
+  ConvertBands& operator=(const ConvertBands&) = delete;
+  void operator()(int firstRow, int rows, float* rgb);
+  // The time spent so far: prepare (the source's copies), resample (the bands).
+  ConvertTiming timing() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // ---- Policies -------------------------------------------------------------------------------
 

@@ -3,12 +3,16 @@
 // Internal to the maps module.
 #pragma once
 
+#include "engine/maps/convert.hpp"
 #include "engine/maps/env_map.hpp"
 
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <thread>
+#include <utility>
+#include <vector>
 
 namespace occ::detail {
 
@@ -50,7 +54,33 @@ Parts partsOf(const Layout& l);
 
 // Guard texels whose direction is exactly a texel centre of the used part of the same map
 // (cylinder and latlong column wrap, latlong's pole crossing for even W) become exact copies of
-// that texel, so that the band agrees with the texels it repeats to the last bit.
+// that texel, so that the band agrees with the texels it repeats to the last bit: first the
+// wrapped columns of cross and cross-ea (copyWrappedGuardColumns, within each row), then every
+// coincidentGuardCopies, whose sources are never guard texels (so the order of the copies does
+// not matter, and a source holds the value the resampler gave it).
 void copyCoincidentGuardTexels(EnvMap& m);
+void copyWrappedGuardColumns(const Layout& l, float* rgb, int rows);  // rgb: rows of l's width
+struct GuardCopy {
+  int i, j, si, sj;  // texel (i, j) <- texel (si, sj)
+};
+std::vector<GuardCopy> coincidentGuardCopies(const Layout& l);  // by row j
+
+// ---- The resampler, prepared once, filling any window of rows ---------------------------------
+struct SourceLevel;
+class RowResampler {
+ public:
+  virtual ~RowResampler() = default;
+  // The destination rows whose mapping is separable (filled from level 0 alone; none for
+  // filters without the fast paths).
+  virtual std::pair<int, int> separableBlock() const = 0;
+  // Rows [y0, y1) into out (row y0 first, the whole width, guard texels as resampled: before
+  // copyCoincidentGuardTexels), bit for bit the same rows whatever the window.
+  virtual void fill(int y0, int y1, float* out, ProgressCounter& progress) = 0;
+};
+// src and dst (whose mappings the resampler keeps references to) and levels (a reference: its
+// contents may be replaced before a fill, with level 0 unchanged) must outlive it.
+std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
+                                               const std::vector<SourceLevel>& levels,
+                                               ResampleFilter filter, float mean);
 
 }  // namespace occ::detail

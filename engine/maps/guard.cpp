@@ -42,25 +42,27 @@ Parts partsOf(const Layout& l) {
   return p;
 }
 
-void copyCoincidentGuardTexels(EnvMap& m) {
-  const Layout& l = m.layout;
-  if (l.guard() == 0) return;
-  const int w = m.width(), h = m.height();
-  if (l.kind() == LayoutKind::Cross || l.kind() == LayoutKind::CrossEA) {
-    // A cylinder's columns wrap with period W on every row, the redundant rows too (there the
-    // direction is owned by the other cylinder, so the test below would not see it).
-    const int G = l.guard(), W = w - 2 * G;
-    tbb::parallel_for(0, h, [&](int j) {
-      for (int g = 0; g < G; ++g) {
-        std::memcpy(m.texel(g, j), m.texel(g + W, j), 3 * sizeof(float));
-        std::memcpy(m.texel(G + W + g, j), m.texel(G + g, j), 3 * sizeof(float));
-      }
-    });
-  }
+void copyWrappedGuardColumns(const Layout& l, float* rgb, int rows) {
+  if (l.guard() == 0 || (l.kind() != LayoutKind::Cross && l.kind() != LayoutKind::CrossEA)) return;
+  // A cylinder's columns wrap with period W on every row, the redundant rows too (there the
+  // direction is owned by the other cylinder, so the test of coincidentGuardCopies would not
+  // see it).
+  const int G = l.guard(), W = l.width() - 2 * G;
+  tbb::parallel_for(0, rows, [&](int j) {
+    float* row = rgb + std::size_t(j) * std::size_t(l.width()) * 3;
+    std::memcpy(row, row + std::size_t(W) * 3, std::size_t(G) * 3 * sizeof(float));
+    std::memcpy(row + std::size_t(G + W) * 3, row + std::size_t(G) * 3,
+                std::size_t(G) * 3 * sizeof(float));
+  });
+}
+
+std::vector<GuardCopy> coincidentGuardCopies(const Layout& l) {
+  if (l.guard() == 0) return {};
   // Only the band around each part (partsOf) can be guard texels: whole rows near a part's top
   // and bottom, the first and last G columns of each part elsewhere.
   const Parts parts = partsOf(l);
-  const int G = l.guard();
+  const int G = l.guard(), w = l.width(), h = l.height();
+  std::vector<std::vector<GuardCopy>> rows(static_cast<std::size_t>(h));
   tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
     for (int j = r.begin(); j != r.end(); ++j)
       for (int i = 0; i < w; ++i) {
@@ -72,8 +74,20 @@ void copyCoincidentGuardTexels(EnvMap& m) {
         if (!(std::abs(p.x - cx) < 1e-6 && std::abs(p.y - cy) < 1e-6)) continue;
         const int si = int(cx), sj = int(cy);
         if (si < 0 || sj < 0 || si >= w || sj >= h || l.inGuard(si, sj)) continue;
-        std::memcpy(m.texel(i, j), m.texel(si, sj), 3 * sizeof(float));
+        rows[std::size_t(j)].push_back({i, j, si, sj});
       }
+  });
+  std::vector<GuardCopy> out;
+  for (const auto& row : rows) out.insert(out.end(), row.begin(), row.end());
+  return out;
+}
+
+void copyCoincidentGuardTexels(EnvMap& m) {
+  copyWrappedGuardColumns(m.layout, m.rgb.data(), m.height());
+  const std::vector<GuardCopy> copies = coincidentGuardCopies(m.layout);
+  tbb::parallel_for(std::size_t(0), copies.size(), [&](std::size_t k) {
+    const GuardCopy& c = copies[k];
+    std::memcpy(m.texel(c.i, c.j), m.texel(c.si, c.sj), 3 * sizeof(float));
   });
 }
 

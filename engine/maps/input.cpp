@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 namespace occ {
@@ -33,11 +34,24 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt,
                          const ProgressFn& progress) {
   requireReadableFile(path);
   const bool partial = opt.hfovDeg || opt.vfovDeg;
-  if (isOccMapFile(path)) {
+  std::optional<MapHeader> header;
+  try {
+    header = readMapHeader(path);  // an OCC map, or a plain 2:1 OpenEXR panorama
+  } catch (const std::exception&) {
+    // Any other image (or a broken EXR, whose error the image reader gives).
+  }
+  if (header && header->isOccMap) {
     if (partial)
       throw MapError(path +
                      ": an OCC map covers the whole sphere; --hfov/--vfov apply to panoramas only");
     return readMap(path, opt.maxBytes, progress);
+  }
+  if (header && !partial) {
+    // Read by OpenEXR itself, which decodes the file's chunks on every core.
+    EnvMap img = readMap(path, opt.maxBytes, progress);
+    img.meta.source = std::filesystem::path(path).filename().string();
+    img.meta.pixelType = PixelType::Float;  // as any floating-point input (below)
+    return img;
   }
 
   ImageReader in(path);

@@ -2,6 +2,7 @@
 
 #include "engine/maps/convert_detail.hpp"
 
+#include <Imath/half.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -188,9 +189,20 @@ EnvMap nextLevel(const EnvMap& finer) {
   return lv;
 }
 
+namespace {
+// What a half file stores of v (as roundToHalf in tiled_map.cpp).
+Imath::half toHalf(float v) {
+  return Imath::half(std::clamp(v, -65504.0f, 65504.0f));
+}
+}  // namespace
+
 struct NextLevelStream::Impl {
-  explicit Impl(const Layout& finer) : plan(finer), level(allocateEnvMap(plan.coarse, Fill::None)) {
-    const int w = level.width(), h = level.height();
+  Impl(const Layout& finer, bool half) : plan(finer), storeHalf(half) {
+    if (storeHalf)
+      halves.resize(std::size_t(plan.coarse.texelCount()) * 3);
+    else
+      level = allocateEnvMap(plan.coarse, Fill::None);
+    const int w = plan.coarse.width(), h = plan.coarse.height();
     const int fw = plan.fine.width(), fh = plan.fine.height();
     for (int j = 0; j < h; ++j)
       for (int i = 0; i < w; ++i) {
@@ -218,7 +230,9 @@ struct NextLevelStream::Impl {
     std::uint32_t slot;
   };
   Plan plan;
-  EnvMap level;
+  bool storeHalf;
+  EnvMap level;                           // the coarser level, or
+  std::vector<Imath::half> halves;        // its rows as half (storeHalf)
   std::vector<std::array<int, 2>> exact;  // (i, j) of the exact texels
   std::vector<Tap> taps;                  // 4 per exact texel
   std::vector<Need> needs;                // by row
@@ -228,7 +242,8 @@ struct NextLevelStream::Impl {
   int windowLo = 0, received = 0, nextRow = 0;
 };
 
-NextLevelStream::NextLevelStream(const Layout& finer) : impl_(std::make_unique<Impl>(finer)) {}
+NextLevelStream::NextLevelStream(const Layout& finer, bool storeHalf)
+    : impl_(std::make_unique<Impl>(finer, storeHalf)) {}
 NextLevelStream::~NextLevelStream() = default;
 
 void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
@@ -255,7 +270,8 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
   s.window.insert(s.window.end(), rgb, rgb + std::size_t(rows) * fw3);
   s.received = end;
   // The coarse rows whose finer rows are all here.
-  const int h = s.level.height();
+  const int h = plan.coarse.height();
+  const std::size_t cw3 = std::size_t(plan.coarse.width()) * 3;
   int last = s.nextRow;
   while (last < h) {
     const Axis::Taps& ty = plan.ay.taps[std::size_t(last)];
@@ -265,12 +281,18 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
   auto finerRow = [&](int y) { return s.window.data() + std::size_t(y - s.windowLo) * fw3; };
   tbb::parallel_for(tbb::blocked_range<int>(s.nextRow, last, 4),
                     [&](const tbb::blocked_range<int>& r) {
-                      std::vector<float> row(fw3);
+                      std::vector<float> row(fw3), coarse(s.storeHalf ? cw3 : 0);
                       for (int j = r.begin(); j != r.end(); ++j) {
                         const Axis::Taps& ty = plan.ay.taps[std::size_t(j)];
                         const float* rows[4] = {};
                         for (int b = 0; b < ty.n; ++b) rows[b] = finerRow(ty.first + b);
-                        plan.fastRow(j, rows, row, s.level.texel(0, j));
+                        if (!s.storeHalf) {
+                          plan.fastRow(j, rows, row, s.level.texel(0, j));
+                          continue;
+                        }
+                        plan.fastRow(j, rows, row, coarse.data());
+                        Imath::half* o = s.halves.data() + std::size_t(j) * cw3;
+                        for (std::size_t k = 0; k < cw3; ++k) o[k] = toHalf(coarse[k]);
                       }
                     });
   s.nextRow = last;
@@ -283,8 +305,17 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
 
 EnvMap NextLevelStream::finish(const MapMetadata& meta) {
   Impl& s = *impl_;
-  if (s.received != s.plan.fine.height() || s.nextRow != s.level.height())
+  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
     throw std::logic_error("NextLevelStream: finished before every row was added");
+  if (s.storeHalf) {
+    s.level = allocateEnvMap(s.plan.coarse, Fill::None);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.halves.size(), std::size_t(1) << 16),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k != r.end(); ++k)
+                          s.level.rgb[k] = float(s.halves[k]);
+                      });
+    s.halves = {};
+  }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.exact.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t e = r.begin(); e != r.end(); ++e) {
@@ -296,7 +327,10 @@ EnvMap NextLevelStream::finish(const MapMetadata& meta) {
                           for (int k = 0; k < 3; ++k) sum[k] += c[k];
                         }
                         float* o = s.level.texel(s.exact[e][0], s.exact[e][1]);
-                        for (int k = 0; k < 3; ++k) o[k] = float(0.25 * sum[k]);
+                        for (int k = 0; k < 3; ++k) {
+                          o[k] = float(0.25 * sum[k]);
+                          if (s.storeHalf) o[k] = float(toHalf(o[k]));
+                        }
                       }
                     });
   EnvMap out = std::move(s.level);

@@ -38,9 +38,13 @@ EnvMap nextLevel(const EnvMap& finer);
 // three finer rows the next coarse row still needs, and, for the texels whose taps go through
 // the mapping (the outer guard ring, clover's diagonals), the finer texels those taps read,
 // picked out of the bands as they pass.
+//
+// storeHalf: the coarser rows are held rounded to half as half (half the memory: a 32768-wide
+// map's level 1 is 2 GiB as float), for a writer that stores them so anyway; finish() then
+// returns the texels rounded so (clamped to +-65504, as a half file stores them).
 class NextLevelStream {
  public:
-  explicit NextLevelStream(const Layout& finer);
+  explicit NextLevelStream(const Layout& finer, bool storeHalf = false);
   ~NextLevelStream();
   NextLevelStream(const NextLevelStream&) = delete;
   NextLevelStream& operator=(const NextLevelStream&) = delete;

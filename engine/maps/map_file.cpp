@@ -371,8 +371,9 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes, const ProgressFn&
     const std::size_t xs = 3 * sizeof(float), ys = xs * std::size_t(header.width);
     const bool rgb = h.channels().findChannel("R") != nullptr;
     Imf::FrameBuffer fb;
+    // A frame buffer holds one slice a name: Y goes to red, copied to green and blue below.
     const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < (rgb ? 3 : 1); ++c)
       fb.insert(rgb ? names[c] : "Y", Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
     file.setFrameBuffer(fb);
     if (!file.isComplete()) throw MapError(path + ": truncated OpenEXR file (missing pixel data)");
@@ -382,6 +383,8 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes, const ProgressFn&
       file.readPixels(y, last);
       if (progress) progress(double(last + 1 - dw.min.y) / rows);
     }
+    if (!rgb)
+      for (std::size_t k = 0; k < map.rgb.size(); k += 3) map.rgb[k + 1] = map.rgb[k + 2] = map.rgb[k];
   } catch (const MapError&) {
     throw;
   } catch (const std::bad_alloc&) {

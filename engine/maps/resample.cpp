@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -25,16 +24,11 @@ namespace occ {
 
 namespace {
 
-using detail::checkImage;
-using detail::copyCoincidentGuardTexels;
 using detail::Filter1D;
 using detail::filter1D;
-using detail::latlongRipLevels;
 using detail::load3;
 using detail::madd;
-using detail::partsOf;
 using detail::ProgressCounter;
-using detail::RipLevels;
 using detail::samplesFor;
 using detail::separableRows;
 using detail::SourceLevel;
@@ -72,45 +66,59 @@ constexpr int kMaxSamplesExact = 8;
 template <class SM, class DM, class Tap>
 class Resampler {
  public:
-  Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, float* out,
-            int dstW, int dstH, Tap tap)
+  Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int dstW, int dstH,
+            Tap tap)
       : tap_(tap),
         sm_(sm),
         dm_(dm),
         levels_(levels),
-        out_(out),
         w_(dstW),
         h_(dstH),
         period_(levels.front().wrap ? double(levels.front().w) : 0.0) {}
 
-  // The separable rows last: convert may have lent them to the source's levels.
-  void run(ProgressCounter& progress) {
-    if constexpr (!Tap::kFastPaths) return tiles(0, h_, progress);
-    const auto [s0, s1] = separableRows(sm_, dm_);
+  // The rows whose mapping is separable (none without the fast paths).
+  std::pair<int, int> separableBlock() const {
+    if constexpr (!Tap::kFastPaths) return {0, 0};
+    return separableRows(sm_, dm_);
+  }
+
+  // Rows [y0, y1) of the destination into out (row y0 first, the whole width): bit for bit the
+  // rows of a run over the whole image, whatever the window, since each tile is split and
+  // filled by its own mapping alone and a window only skips the texels outside it. The
+  // separable rows last: convert may have lent them to the source's levels.
+  void run(int y0, int y1, float* out, ProgressCounter& progress) {
+    out_ = out, wy0_ = y0, wy1_ = y1;
+    const auto [s0, s1] = separableBlock();
     tiles(0, s0, progress);
     tiles(s1, h_, progress);
     if (s1 > s0) separable(s0, s1, progress);
   }
 
  private:
-  // The tiles of rows [r0, r1).
+  // Texel (i, j) of the output window.
+  float* at(int i, int j) const { return out_ + (std::size_t(j - wy0_) * w_ + i) * 3; }
+
+  // The tiles of rows [r0, r1) that reach the window.
   void tiles(int r0, int r1, ProgressCounter& progress) {
-    const int tilesY = (r1 - r0 + kTile - 1) / kTile;
-    tbb::parallel_for(tbb::blocked_range<int>(0, tilesY, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int ty = r.begin(); ty != r.end(); ++ty) {
-        const int j0 = r0 + ty * kTile, nj = std::min(kTile, r1 - j0);
-        Vec2d left0 = exact(0, j0), left1 = exact(0, j0 + nj);
-        for (int i0 = 0; i0 < w_; i0 += kTile) {
-          const int ni = std::min(kTile, w_ - i0);
-          const Vec2d right0 = exact(i0 + ni, j0), right1 = exact(i0 + ni, j0 + nj);
-          tile(i0, j0, ni, nj, left0, unwrap(right0, left0), unwrap(left1, left0),
-               unwrap(right1, left0));
-          left0 = right0;
-          left1 = right1;
-        }
-        progress.add(std::int64_t(nj) * w_);
-      }
-    });
+    const int first = std::max(0, (wy0_ - r0) / kTile);
+    const int tilesY = std::min((r1 - r0 + kTile - 1) / kTile, (wy1_ - r0 + kTile - 1) / kTile);
+    if (tilesY <= first) return;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(first, tilesY, 1), [&](const tbb::blocked_range<int>& r) {
+          for (int ty = r.begin(); ty != r.end(); ++ty) {
+            const int j0 = r0 + ty * kTile, nj = std::min(kTile, r1 - j0);
+            Vec2d left0 = exact(0, j0), left1 = exact(0, j0 + nj);
+            for (int i0 = 0; i0 < w_; i0 += kTile) {
+              const int ni = std::min(kTile, w_ - i0);
+              const Vec2d right0 = exact(i0 + ni, j0), right1 = exact(i0 + ni, j0 + nj);
+              tile(i0, j0, ni, nj, left0, unwrap(right0, left0), unwrap(left1, left0),
+                   unwrap(right1, left0));
+              left0 = right0;
+              left1 = right1;
+            }
+            progress.add(std::int64_t(std::min(j0 + nj, wy1_) - std::max(j0, wy0_)) * w_);
+          }
+        });
   }
 
   // Rows [r0, r1), where the mapping is separable (separableRows): source x depends on the
@@ -122,33 +130,37 @@ class Resampler {
   // little, so the coarser levels would save nothing.
   void separable(int r0, int r1, ProgressCounter& progress) {
     const SourceLevel& s = levels_.front();
-    const double yRef = 0.5 * (r0 + r1), xRef = 0.5 * w_;
-    const Filter1D fx = filter1D(
-        w_, period_, [&](double x) { return exact(x, yRef).x; }, -2.0 * s.w, 3.0 * s.w);
-    const Filter1D fy = filter1D(
-        r1 - r0, 0.0, [&](double y) { return exact(xRef, r0 + y).y; }, -2.0, s.h + 2.0);
+    const int lo = std::max(r0, wy0_) - r0, hi = std::min(r1, wy1_) - r0;
+    if (hi <= lo) return;
+    if (!fx_) {  // once for every window
+      const double yRef = 0.5 * (r0 + r1), xRef = 0.5 * w_;
+      fx_ = filter1D(
+          w_, period_, [&](double x) { return exact(x, yRef).x; }, -2.0 * s.w, 3.0 * s.w);
+      fy_ = filter1D(
+          r1 - r0, 0.0, [&](double y) { return exact(xRef, r0 + y).y; }, -2.0, s.h + 2.0);
+    }
+    const Filter1D &fx = *fx_, &fy = *fy_;
     // A blended row holds the source's columns plus, to its right, the first maxN again (so that
     // a texel's taps need no wrap) and one float of padding for the 4-float loads.
     const std::size_t rowFloats = std::size_t(s.w + fx.maxN) * 3 + 1;
-    tbb::parallel_for(tbb::blocked_range<int>(0, r1 - r0, 8),
-                      [&](const tbb::blocked_range<int>& r) {
-                        std::vector<float> blend(rowFloats, 0.0f);
-                        for (int jj = r.begin(); jj != r.end(); ++jj) {
-                          blendRows(s, fy, jj, blend.data());
-                          std::memcpy(blend.data() + std::size_t(s.w) * 3, blend.data(),
-                                      std::size_t(fx.maxN) * 3 * sizeof(float));
-                          float* o = out_ + std::size_t(r0 + jj) * w_ * 3;
-                          for (int i = 0; i < w_; ++i, o += 3) {
-                            const Filter1D::Taps& t = fx.taps[std::size_t(i)];
-                            const float* b = blend.data() + std::size_t(t.first) * 3;
-                            const float* wt = fx.weights.data() + t.offset;
-                            __m128 acc = _mm_mul_ps(load3(b), _mm_set1_ps(wt[0]));
-                            for (int a = 1; a < t.n; ++a) acc = madd(load3(b + 3 * a), wt[a], acc);
-                            store3(o, acc);
-                          }
-                        }
-                        progress.add(std::int64_t(r.size()) * w_);
-                      });
+    tbb::parallel_for(tbb::blocked_range<int>(lo, hi, 8), [&](const tbb::blocked_range<int>& r) {
+      std::vector<float> blend(rowFloats, 0.0f);
+      for (int jj = r.begin(); jj != r.end(); ++jj) {
+        blendRows(s, fy, jj, blend.data());
+        std::memcpy(blend.data() + std::size_t(s.w) * 3, blend.data(),
+                    std::size_t(fx.maxN) * 3 * sizeof(float));
+        float* o = at(0, r0 + jj);
+        for (int i = 0; i < w_; ++i, o += 3) {
+          const Filter1D::Taps& t = fx.taps[std::size_t(i)];
+          const float* b = blend.data() + std::size_t(t.first) * 3;
+          const float* wt = fx.weights.data() + t.offset;
+          __m128 acc = _mm_mul_ps(load3(b), _mm_set1_ps(wt[0]));
+          for (int a = 1; a < t.n; ++a) acc = madd(load3(b + 3 * a), wt[a], acc);
+          store3(o, acc);
+        }
+      }
+      progress.add(std::int64_t(r.size()) * w_);
+    });
   }
 
   // The source rows that destination row jj of a separable block reaches, blended by its
@@ -251,6 +263,7 @@ class Resampler {
 
   // The tile [i0, i0 + ni) x [j0, j0 + nj) with the mapping at its corners.
   void tile(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
+    if (j0 >= wy1_ || j0 + nj <= wy0_) return;  // none of its texels in the window
     const int ha = (ni + 1) / 2, hb = (nj + 1) / 2;
     // The split points, where the tile is split (and reused as its quarters' corners); along a
     // side of one texel, which is not split, its middle.
@@ -333,8 +346,8 @@ class Resampler {
     // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
     // tap per sample, which wraps and clamps.
     const float norm = 1.0f / float(ki * kj);
-    for (int j = j0; j < j0 + nj; ++j) {
-      float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
+    for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+      float* o = at(i0, j);
       for (int i = 0; i < ni; ++i, o += 3) {
         __m128 acc = _mm_setzero_ps();
         for (int b = 0; b < kj; ++b) {
@@ -384,8 +397,8 @@ class Resampler {
     // Relative to the box's first row, texel centres at integers (the -0.5 of a tap folded in).
     const Vec2d shift(-0.5, -0.5 - r0);
     const __m128 quarter = _mm_set1_ps(0.25f), one = _mm_set1_ps(1.0f);
-    for (int j = j0; j < j0 + nj; ++j) {
-      float* o = out_ + (std::size_t(j) * w_ + i0) * 3;
+    for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+      float* o = at(i0, j);
       // The two sample rows of this texel row: lanes 0, 1 the upper, 2, 3 the lower.
       Vec2d a0, b0, c0, a1, b1, c1;
       pa.row((j - j0 + 0.25) / nj, a0, b0, c0);
@@ -443,7 +456,7 @@ class Resampler {
     const Vec2d di = exact(x + 0.25, y, pc) - exact(x - 0.25, y, pc);
     const Vec2d dj = exact(x, y + 0.25, pc) - exact(x, y - 0.25, pc);
     const double jump = 0.25 * levels_[0].w;
-    float* o = out_ + (std::size_t(j) * w_ + i) * 3;
+    float* o = at(i, j);
     int level = 0, k;
     if (std::max({std::abs(di.x), std::abs(di.y), std::abs(dj.x), std::abs(dj.y)}) < jump) {
       // di, dj span half a texel: double them for the texel's footprint.
@@ -474,9 +487,11 @@ class Resampler {
   const SM& sm_;
   const DM& dm_;
   const std::vector<SourceLevel>& levels_;
-  float* out_;
   int w_, h_;
-  double period_;  // source texels per turn of a wrapping source, else 0
+  double period_;         // source texels per turn of a wrapping source, else 0
+  float* out_ = nullptr;  // the window's rows [wy0_, wy1_)
+  int wy0_ = 0, wy1_ = 0;
+  std::optional<Filter1D> fx_, fy_;  // the separable block's, once made
 };
 
 }  // namespace
@@ -501,83 +516,44 @@ const char* resampleFilterName(ResampleFilter f) {
   return "?";
 }
 
-EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
-               ConvertTiming* timing, ResampleFilter filter) {
-  using Clock = std::chrono::steady_clock;
-  auto t = Clock::now();
-  auto lap = [&](double ConvertTiming::*field) {
-    const auto now = Clock::now();
-    if (timing) timing->*field = std::chrono::duration<double>(now - t).count();
-    t = now;
-  };
-  if (timing) *timing = {};
-  checkImage(src, "convert");
-  if (src.layout.kind() == dst.kind() &&
-      src.layout.width() - 2 * src.layout.guard() * partsOf(src.layout).nx ==
-          dst.width() - 2 * dst.guard() * partsOf(dst).nx &&
-      src.layout.height() - 2 * src.layout.guard() * partsOf(src.layout).ny ==
-          dst.height() - 2 * dst.guard() * partsOf(dst).ny) {
-    // The same texels: only the guard band differs (or nothing), copy instead of resampling.
-    EnvMap out = withGuard(src, dst.guard());
-    out.layout = dst;
-    lap(&ConvertTiming::resample);
-    if (progress) progress(1.0);
-    return out;
+namespace detail {
+
+namespace {
+
+template <class SM, class DM, class Tap>
+class RowResamplerOf final : public RowResampler {
+ public:
+  RowResamplerOf(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int w, int h,
+                 Tap tap)
+      : r_(sm, dm, levels, w, h, tap) {}
+  std::pair<int, int> separableBlock() const override { return r_.separableBlock(); }
+  void fill(int y0, int y1, float* out, ProgressCounter& progress) override {
+    r_.run(y0, y1, out, progress);
   }
-  // Zeroed (from all cores) although the resampler writes every texel: the fresh pages' faults
-  // are then timed apart, and a texel of the tiles missed by a bug would be black, not garbage.
-  EnvMap out = allocateEnvMap(dst);
-  out.meta = src.meta;
-  lap(&ConvertTiming::allocate);
-  // A latlong source is read in place (its taps wrap); any other needs a guard band of 2 texels
-  // beyond every position toPixel returns.
-  EnvMap copy;
-  const bool latlong = src.layout.kind() == LayoutKind::LatLong;
-  if ((latlong && src.layout.guard() != 0) || (!latlong && src.layout.guard() < 2))
-    copy = withGuard(src, latlong ? 0 : kRenderGuard);
-  const EnvMap& s = copy.rgb.empty() ? src : copy;
-  RipLevels rip;
-  if (latlong) {
-    // The levels borrow the output's separable rows, which the resampler fills last (with the
-    // box filter: the others resample them with the tiles).
-    std::pair<int, int> rows{0, 0};
-    if (filter == ResampleFilter::Box)
-      s.layout.visit([&](const auto& sm) {
-        dst.visit([&](const auto& dm) { rows = separableRows(sm, dm); });
-      });
-    const std::size_t rowFloats = std::size_t(dst.width()) * 3;
-    rip = latlongRipLevels(s, out.rgb.data() + std::size_t(rows.first) * rowFloats,
-                           std::size_t(rows.second - rows.first) * rowFloats);
-  } else {
-    SourceLevel lv;
-    lv.top = lv.bottom = s.rgb.data();
-    lv.w = s.width(), lv.h = lv.cap = s.height();
-    lv.stride = std::size_t(lv.w) * 3;
-    rip.levels.push_back(lv);
-  }
-  const std::vector<SourceLevel>& levels = rip.levels;
-  const float mean = filter == ResampleFilter::Box ? 1.0f : detail::sourceMean(s);
-  lap(&ConvertTiming::prepare);
-  ProgressCounter counter(progress, dst.texelCount());
-  s.layout.visit([&](const auto& sm) {
-    dst.visit([&](const auto& dm) {
+
+ private:
+  Resampler<SM, DM, Tap> r_;
+};
+
+}  // namespace
+
+std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
+                                               const std::vector<SourceLevel>& levels,
+                                               ResampleFilter filter, float mean) {
+  return src.visit([&](const auto& sm) {
+    return dst.visit([&](const auto& dm) -> std::unique_ptr<RowResampler> {
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
-      auto run = [&](auto tap) {
-        Resampler<SM, DM, decltype(tap)>(sm, dm, levels, out.rgb.data(), dst.width(), dst.height(),
-                                         tap)
-            .run(counter);
+      auto make = [&](auto tap) -> std::unique_ptr<RowResampler> {
+        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(sm, dm, levels, dst.width(),
+                                                                       dst.height(), tap);
       };
-      if (filter == ResampleFilter::CatmullRom)
-        run(detail::CatmullRomTap{mean});
-      else
-        run(detail::BilinearTap{});
+      if (filter == ResampleFilter::CatmullRom) return make(CatmullRomTap{mean});
+      return make(BilinearTap{});
     });
   });
-  copyCoincidentGuardTexels(out);
-  lap(&ConvertTiming::resample);
-  counter.finish();
-  return out;
 }
+
+}  // namespace detail
 
 }  // namespace occ

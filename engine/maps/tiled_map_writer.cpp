@@ -20,6 +20,19 @@ int mapBandRows(const Layout& layout, int bandRows, int tileSize) {
   return int(std::min<std::int64_t>(std::int64_t(tiles) * tileSize, layout.height()));
 }
 
+int bandRowsFor(const Layout& layout, std::int64_t budget) {
+  const std::int64_t bytes = std::min<std::int64_t>(budget / 8, std::int64_t(32) << 20);
+  return int(
+      std::clamp<std::int64_t>(bytes / (std::int64_t(layout.width()) * 12), 1, layout.height()));
+}
+
+std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize) {
+  const std::vector<Layout> levels = levelLayouts(layout);
+  const std::int64_t row = std::int64_t(layout.width()) * 12;
+  const std::int64_t level1 = levels.size() > 1 ? levels[1].texelCount() * 12 : 0;
+  return row * (mapBandRows(layout, bandRows, tileSize) + tileSize) + level1;
+}
+
 void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::string& path,
                      const MapBandFn& fill, int bandRows, const ProgressFn& progress,
                      int tileSize) {
@@ -45,8 +58,8 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
       throw MapError(path + ": cannot write: " + what(e));
     }
     std::optional<NextLevelStream> next;
-    if (n > 1) next.emplace(layout);
-    std::vector<float> rgb(std::size_t(band) * w * 3);
+    if (n > 1) next.emplace(layout, half);       // level 1 held as stored
+    TexelBuffer rgb(std::size_t(band) * w * 3);  // every value filled before it is read
     std::vector<Imath::half> halves;
     {
       Imf::TiledOutputPart part(*file, 0);

@@ -9,6 +9,7 @@
 #include "engine/maps/map_file.hpp"
 #include "engine/maps/tile_source.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -22,6 +23,15 @@ using MapBandFn = std::function<void(int firstRow, int rows, float* rgb)>;
 // The rows a band of writeMapInBands holds: bandRows rounded up to a multiple of tileSize (at
 // least one row of tiles), at most the layout's height.
 int mapBandRows(const Layout& layout, int bandRows, int tileSize);
+
+// The band rows (before mapBandRows) a writer within `budget` bytes asks for: bands of at most
+// an eighth of the budget and 32 MiB as float (larger ones save nothing measurable), at least
+// one row.
+int bandRowsFor(const Layout& layout, std::int64_t budget);
+
+// What writeMapInBands holds at most, in bytes, for bands of bandRows (mapBandRows) rows: the
+// band, level 1 whole and the tiles of a row being written, all as float.
+std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize);
 
 // Writes the map of `layout` (guard kRenderGuard; MapError otherwise) and meta (meta.pixelType
 // picks half or float, as writeMap) atomically to path, asking fill for level 0 band by band

@@ -194,6 +194,18 @@ bool validSupersamples(int supersamples);
 // any value exceeds half's 65504, else Half. Throws std::invalid_argument on a bad count.
 EnvMap renderMap(const Scene& scene, const Vec3d& origin, const Layout& layout, int supersamples,
                  const ProgressFn& progress = {});
+// Rows firstRow .. firstRow + rows - 1 of renderMap's image into out (width * 3 floats a row),
+// the same values: a map rendered band by band (writeMapInBands) is never whole in memory.
+void renderMapRows(const Scene& scene, const Vec3d& origin, const Layout& layout,
+                   int supersamples, int firstRow, int rows, float* out,
+                   const ProgressFn& progress = {});
+// An upper bound of every value radiance() returns (so of every texel renderMap makes): the
+// brightest of the sky's colours and its sun, and of each material's brighter texture colour
+// under the full shading plus its emission.
+double radianceBound(const Scene& scene);
+// renderMap's metadata: pixel type Float when peak (the brightest value, or a bound of it)
+// exceeds half's 65504, else Half; source "<scene file>#<source>"; created by occ synth.
+MapMetadata renderMetadata(const Scene& scene, const std::string& source, float peak);
 // renderMap at a viewpoint, with meta.source "<scene file>#<viewpoint name>".
 EnvMap renderViewpoint(const Scene& scene, const Viewpoint& viewpoint, const Layout& layout,
                        int supersamples, const ProgressFn& progress = {});

@@ -171,19 +171,21 @@ TEST(CliConvert, UsageErrorsExitTwo) {
       << guard.err;
 }
 
-// The budget: each whole image convert holds must fit --memory (MiB), or --max-memory (GiB).
+// The budget (--memory MiB, or --max-memory GiB): the output is written in bands, one band and
+// its level 1 must fit; the input is held whole as float and may take twice the budget.
 TEST(CliConvert, MemoryBudget) {
   const std::string in = test::tmpPath("pano.exr"), out = test::tmpPath("out.exr");
-  writeImage(in, 512, 256, 3, OIIO::TypeDesc::FLOAT,
-             gradient(512, 256, 3, 1.0f));  // 1.5 MiB as float
-  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 1"), in, out,
-                "more than the budget of 1 MiB");
+  writeImage(in, 1024, 512, 3, OIIO::TypeDesc::FLOAT,
+             gradient(1024, 512, 3, 1.0f));  // 6 MiB as float
+  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 2"), in, out,
+                "more than the budget of 4 MiB");
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --max-memory 0.001"), in, out, "budget");
-  EXPECT_EQ(occ("convert " + q(in) + " " + q(out) + " --memory 2").status,
-            1);  // the 520 x 342 output: 2.04 MiB
-  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --memory 3");
+  // The input fits twice 3 MiB; the 1032 x 668 output's level 1 and a band of 64 rows do not.
+  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 3"), out, out,
+                "needs 3.55 MiB (one band and level 1 as float), more than the budget of 3 MiB");
+  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --memory 4");
   EXPECT_EQ(ok.status, 0) << ok.err;
-  EXPECT_EQ(occ("info " + q(out) + " --memory 3").status, 0);
+  EXPECT_EQ(occ("info " + q(out) + " --memory 4").status, 0);
 }
 
 // A tiled map end to end: --tile, what info prints of it, and the bad tiled files (truncated,
