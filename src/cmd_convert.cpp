@@ -191,7 +191,7 @@ int run(const Options& o) {
   if (outBytes > budget)
     throw Failure(o.out + ": writing a " + std::to_string(dst.width()) + " x " +
                   std::to_string(dst.height()) + " map needs " +
-                  occ::formatNumber(double(outBytes) / double(1 << 20), 3) + " MiB (one band and level 1 as float), more than the budget of " +
+                  occ::formatFixed(double(outBytes) / double(1 << 20), 2) + " MiB (one band and level 1 as float), more than the budget of " +
                   std::to_string(budget >> 20) + " MiB (--memory)");
 
   // The pixel type is chosen before any texel is written, from the input: every filter's

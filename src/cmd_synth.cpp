@@ -162,7 +162,7 @@ int run(const Args& a) {
   if (need > budget)
     throw occ::cli::Failure(a.scene + ": writing a " + std::to_string(layout.width()) + " x " +
                             std::to_string(layout.height()) + " map needs " +
-                            occ::formatNumber(double(need) / double(1 << 20), 3) +
+                            occ::formatFixed(double(need) / double(1 << 20), 2) +
                             " MiB (one band and level 1 as float), more than the budget of " +
                             std::to_string(budget >> 20) + " MiB (--memory)");
   const double bound = occ::radianceBound(scene);

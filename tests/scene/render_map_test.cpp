@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -134,6 +135,30 @@ rooms:
   const occ::EnvMap d = occ::renderMap(dim, Vec3d(1.5, 1.5, 1.5), layout, 1);
   EXPECT_EQ(d.meta.pixelType, occ::PixelType::Half);
   EXPECT_EQ(d.meta.source, "dim.yaml#(1.5, 1.5, 1.5)");
+}
+
+// The rows a writer in bands asks for are renderMap's, bit for bit; the radiance bound is the
+// brightest thing in the scene (the bulb), at least every texel, and picks the pixel type.
+TEST(RenderMap, RowsInBandsAreTheWholeMapAndTheBoundHoldsEveryTexel) {
+  const occ::Scene s = roomScene();
+  const occ::Layout layout = occ::Layout::fromWidth(occ::LayoutKind::Octahedral, 64, 4);
+  const occ::Vec3d at = s.viewpoints[0].position;
+  const occ::EnvMap whole = occ::renderMap(s, at, layout, 4);
+  std::vector<float> rows(whole.rgb.size());
+  const std::size_t rowFloats = std::size_t(layout.width()) * 3;
+  for (int y = 0; y < layout.height(); y += 7) {
+    const int n = std::min(7, layout.height() - y);
+    occ::renderMapRows(s, at, layout, 4, y, n, rows.data() + std::size_t(y) * rowFloats);
+  }
+  EXPECT_TRUE(std::equal(rows.begin(), rows.end(), whole.rgb.begin()));
+  const double bound = occ::radianceBound(s);
+  // The bulb's emission plus its (dark) texture colour fully lit.
+  EXPECT_GE(bound, 200000.0);
+  EXPECT_LT(bound, 200001.0);
+  for (float x : whole.rgb) ASSERT_LE(x, bound);
+  EXPECT_EQ(occ::renderMetadata(s, "middle", float(bound)).pixelType, occ::PixelType::Float);
+  EXPECT_EQ(occ::renderMetadata(s, "middle", 100.0f).pixelType, occ::PixelType::Half);
+  EXPECT_EQ(occ::renderMetadata(s, "middle", 100.0f).source, "room.yaml#middle");
 }
 
 TEST(RenderMap, SupersampleCountsMustBeSquares) {
