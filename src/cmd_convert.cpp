@@ -3,6 +3,7 @@
 #include "engine/io/path.hpp"
 #include "engine/maps/convert.hpp"
 #include "engine/maps/cube_input.hpp"
+#include "engine/maps/gpano.hpp"
 #include "engine/maps/levels.hpp"
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace {
 
@@ -29,7 +31,52 @@ struct Options {
   double memoryMiB = 1024, maxMemoryGiB = 0;
   bool timing = false, check = false;
   std::string filter = occ::resampleFilterName(occ::kDefaultResampleFilter);
+  std::optional<double> heading, horizonPitch, horizonRoll;  // override the photo's GPano pose
 };
+
+// ---- The photograph's pose: GPano XMP, or the options in its place -------------------------
+
+void addPoseOptions(CLI::App& app, Options& o) {
+  app.add_option("--heading", o.heading,
+                 "Compass heading of the panorama's centre, degrees east of north: stored in the "
+                 "map (occ:heading) for tours whose nodes say `north: map` (default: GPano's "
+                 "PoseHeadingDegrees, if any)")
+      ->check(CLI::Range(-360.0, 360.0));
+  app.add_option("--horizon-pitch", o.horizonPitch,
+                 "The camera's pitch, degrees (up positive): the horizon is levelled by undoing "
+                 "it, as Pannellum's horizonPitch (default: GPano's PosePitchDegrees, or 0)")
+      ->check(CLI::Range(-90.0, 90.0));
+  app.add_option("--horizon-roll", o.horizonRoll,
+                 "The camera's roll, degrees (positive: the horizon turns counterclockwise in the "
+                 "image), undone like Pannellum's horizonRoll (default: GPano's PoseRollDegrees, "
+                 "or 0)")
+      ->check(CLI::Range(-180.0, 180.0));
+}
+
+// The pose this conversion applies: the input's GPano fields (a photograph; none for an OCC map
+// or a cube) with the options in their place.
+occ::PhotoPose photoPose(const Options& o) {
+  occ::PhotoPose pose = o.cube.empty() ? occ::readPhotoPose(o.in) : occ::PhotoPose{};
+  if (o.hfov > 0 || o.vfov > 0) pose.crop.reset();  // the options say where the image lies
+  return occ::withOverrides(std::move(pose), {o.heading, o.horizonPitch, o.horizonRoll});
+}
+
+// What was applied, in one line (empty when nothing was).
+std::string describePose(const occ::PhotoPose& p) {
+  std::string s;
+  auto add = [&s](const char* format, double a, double b = 0, double c = 0, double d = 0) {
+    char b0[160];
+    std::snprintf(b0, sizeof b0, format, a, b, c, d);
+    s += (s.empty() ? "" : ", ") + std::string(b0);
+  };
+  if (p.headingDeg) add("heading %g deg", *p.headingDeg);
+  if (p.pitchDeg.value_or(0) != 0 || p.rollDeg.value_or(0) != 0)
+    add("horizon levelled (pitch %g, roll %g deg)", p.pitchDeg.value_or(0), p.rollDeg.value_or(0));
+  if (p.crop)
+    add("a %g x %g deg partial panorama placed at yaw %g, pitch %g deg", p.crop->hfovDeg,
+        p.crop->vfovDeg, p.crop->centreYawDeg, p.crop->centrePitchDeg);
+  return s;
+}
 
 int run(const Options& o);
 
@@ -123,6 +170,7 @@ occ::cli::Register reg{
            "Print the resampling time and speed in Mtexels/s, and the reading and writing times");
        app.add_flag("--check", o->check,
                     "Print the solid-angle-weighted mean radiance of input and output");
+       addPoseOptions(app, *o);
        return [o] { return run(*o); };
      }}};
 
@@ -146,6 +194,11 @@ int run(const Options& o) {
   if (o.hfov > 0) popt.hfovDeg = o.hfov;
   if (o.vfov > 0) popt.vfovDeg = o.vfov;
   popt.maxBytes = budget;
+  const occ::PhotoPose pose = photoPose(o);
+  if (pose.crop) {
+    popt.hfovDeg = pose.crop->hfovDeg, popt.vfovDeg = pose.crop->vfovDeg;
+    popt.centreYawDeg = pose.crop->centreYawDeg, popt.centrePitchDeg = pose.crop->centrePitchDeg;
+  }
   // One bar for the whole command (reading, converting, writing: about 35 / 25 / 40 % of the
   // time for a large panorama); lines printed on the way leave it intact.
   occ::cli::ProgressBar bar("convert");
@@ -164,6 +217,9 @@ int run(const Options& o) {
                                               budget, bar.stage(0.0, 0.35));
   }
   const double readSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  for (const std::string& w : pose.warnings) say("%s: %s\n", o.in.c_str(), w.c_str());
+  if (const std::string applied = describePose(pose); !applied.empty())
+    say("%s: %s\n", o.in.c_str(), applied.c_str());
 
   const auto counts = occ::sanitizeTexels(
       src, o.negatives == "clamp" ? occ::NegativePolicy::Clamp : occ::NegativePolicy::Keep);
@@ -190,7 +246,11 @@ int run(const Options& o) {
 
   occ::EnvMap out;
   occ::ConvertTiming timing;
-  out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing, *occ::parseResampleFilter(o.filter));
+  const double pitch = pose.pitchDeg.value_or(0.0), roll = pose.rollDeg.value_or(0.0);
+  out = occ::convert(src, dst, bar.stage(0.35, 0.6), &timing, *occ::parseResampleFilter(o.filter),
+                     occ::horizonRotation(occ::degToRad(pitch), occ::degToRad(roll)));
+  out.meta.headingDeg = pose.headingDeg;
+  out.meta.horizonPitchDeg = pitch, out.meta.horizonRollDeg = roll;
   const double seconds = timing.total();
 
   std::string why;

@@ -7,6 +7,7 @@
 #include "src/cli.hpp"
 #include "src/cli_progress.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -67,6 +68,43 @@ std::string jsonNumber(double v) {
   return b;
 }
 
+// The photograph's metadata convert applied (docs/map-format.md): JSON members, or text lines.
+// A partial panorama's covered region is a latlong box: its solid angle is
+// hfov (sin(top) - sin(bottom)).
+double coveredFraction(const occ::MapMetadata::Covered& c) {
+  double yaw = c.yawTo - c.yawFrom;
+  if (yaw <= 0) yaw += 360.0;
+  return occ::degToRad(std::min(yaw, 360.0)) *
+         (std::sin(occ::degToRad(c.pitchTo)) - std::sin(occ::degToRad(c.pitchFrom))) / occ::kFourPi;
+}
+
+std::string photoJson(const occ::MapMetadata& m) {
+  std::string s = ", \"heading\": " + (m.headingDeg ? jsonNumber(*m.headingDeg) : "null") +
+                  ", \"horizon_pitch\": " + jsonNumber(m.horizonPitchDeg) +
+                  ", \"horizon_roll\": " + jsonNumber(m.horizonRollDeg) + ", \"covered\": ";
+  if (!m.covered) return s + "null";
+  const auto& c = *m.covered;
+  return s + "{\"yaw\": [" + jsonNumber(c.yawFrom) + ", " + jsonNumber(c.yawTo) +
+         "], \"pitch\": [" + jsonNumber(c.pitchFrom) + ", " + jsonNumber(c.pitchTo) +
+         "], \"fraction\": " + jsonNumber(coveredFraction(c)) + "}";
+}
+
+void printPhoto(const occ::MapMetadata& m) {
+  if (m.headingDeg)
+    std::printf("  heading      %.6g deg (the compass heading of forward)\n", *m.headingDeg);
+  if (m.horizonPitchDeg != 0 || m.horizonRollDeg != 0)
+    std::printf("  horizon      levelled: the camera's pitch %.6g deg and roll %.6g deg undone\n",
+                m.horizonPitchDeg, m.horizonRollDeg);
+  if (m.covered) {
+    const auto& c = *m.covered;
+    const double f = coveredFraction(c);
+    std::printf(
+        "  covered      yaw %.6g .. %.6g deg, pitch %.6g .. %.6g deg of the photograph "
+        "(%.1f %% of the sphere; the other %.1f %% is black, unused)\n",
+        c.yawFrom, c.yawTo, c.pitchFrom, c.pitchTo, 100.0 * f, 100.0 * (1.0 - f));
+  }
+}
+
 int run(const Args& a) {
   const std::string& path = a.path;
   const bool json = a.json;
@@ -115,7 +153,7 @@ int run(const Args& a) {
         "\"used_fraction\": %.6f, \"solid_angle\": %.9g, \"memory_bytes\": %lld, "
         "\"pixel_bytes\": %lld, \"luminance\": {\"min\": %s, \"max\": %s, \"mean\": %s}, "
         "\"mean_rgb\": [%s, %s, %s], \"nan_texels\": %lld, \"inf_texels\": %lld, "
-        "\"negative_texels\": %lld}\n",
+        "\"negative_texels\": %lld%s}\n",
         jsonString(path).c_str(), header.isOccMap ? "true" : "false",
         jsonString(std::string(l.name())).c_str(), l.width(), l.height(), l.delta(), l.guard(),
         jsonString(type).c_str(), meta.formatVersion, header.tiled ? "true" : "false",
@@ -126,7 +164,7 @@ int run(const Args& a) {
         jsonNumber(s.maxLuminance).c_str(), jsonNumber(s.meanLuminance).c_str(),
         jsonNumber(s.meanRgb.x).c_str(), jsonNumber(s.meanRgb.y).c_str(),
         jsonNumber(s.meanRgb.z).c_str(), (long long)s.counts.nan, (long long)s.counts.inf,
-        (long long)s.counts.negative);
+        (long long)s.counts.negative, photoJson(meta).c_str());
     return 0;
   }
   std::printf("%s%s\n", path.c_str(), header.isOccMap ? "" : " (plain EXR, read as an equirectangular latlong map)");
@@ -159,6 +197,7 @@ int run(const Args& a) {
   std::printf("  mean RGB     %.6g %.6g %.6g\n", s.meanRgb.x, s.meanRgb.y, s.meanRgb.z);
   std::printf("  bad texels   %lld NaN, %lld Inf, %lld negative\n", (long long)s.counts.nan,
               (long long)s.counts.inf, (long long)s.counts.negative);
+  printPhoto(meta);
   if (!meta.source.empty() || !meta.createdBy.empty())
     std::printf("  source       %s%s%s\n", meta.source.c_str(),
                 meta.createdBy.empty() ? "" : ", by ", meta.createdBy.c_str());

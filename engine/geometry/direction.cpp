@@ -59,6 +59,20 @@ ViewBasis viewBasis(double yaw, double pitch) {
   return b;
 }
 
+Mat3d horizonRotation(double hp, double hr) {
+  // Pannellum's matrix on its own frame (X forward, Y right, Z up), rows:
+  // {cp, sr sp, cr sp}, {0, cr, -sr}, {-sp, cp sr, cr cp}; occ's frame is (Y, Z, -X) of it.
+  const double cp = std::cos(hp), sp = std::sin(hp), cr = std::cos(hr), sr = std::sin(hr);
+  const double p[3][3] = {{cp, sr * sp, cr * sp}, {0.0, cr, -sr}, {-sp, cp * sr, cr * cp}};
+  // occ (x, y, z) = pannellum (Y, Z, -X): pannellum index and sign of each occ axis.
+  const int axis[3] = {1, 2, 0};
+  const double sign[3] = {1.0, 1.0, -1.0};
+  Mat3d m(0.0);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m[c][r] = sign[r] * sign[c] * p[axis[r]][axis[c]];
+  return m;
+}
+
 CylinderCoord toCylinder(const Vec3d& d0) {
   const Vec3d d = safeNormalize(d0);
   const Cylinder c = ownerCylinder(d);

@@ -21,6 +21,7 @@ template <class T>
 using Vec2 = glm::vec<2, T, glm::defaultp>;
 using Vec3d = Vec3<double>;
 using Vec2d = Vec2<double>;
+using Mat3d = glm::dmat3;  // column-major (GLM): m * d rotates a direction
 
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
@@ -82,6 +83,14 @@ struct ViewBasis {
   Vec3d right, up, forward;
 };
 ViewBasis viewBasis(double yaw, double pitch);
+
+// The horizon correction of a photograph whose camera was pitched up by `pitch` and rolled by
+// `roll` (radians; positive roll: the horizon turns counterclockwise in the image, its right end
+// up): the matrix that takes a levelled direction to the photograph's direction of it. The same
+// convention as Pannellum's horizonPitch / horizonRoll (libpannellum's render() turns the view by
+// them before the image is looked up) and Google's GPano PosePitchDegrees / PoseRollDegrees.
+// Identity (exactly) for pitch = roll = 0.
+Mat3d horizonRotation(double pitch, double roll);
 
 // ---- The two cylinders (Eq. 3-7) -----------------------------------------------------------
 

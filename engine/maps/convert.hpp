@@ -21,6 +21,9 @@ struct PanoramaOptions {
   // only one is given the other follows from the image's aspect (square texels). Without
   // either, the image must be exactly 2:1.
   std::optional<double> hfovDeg, vfovDeg;
+  // Where a partial panorama's centre lies (GPano's cropped area, a tour's v_offset): degrees
+  // right of forward and above the horizon. The covered region is a latlong box around it.
+  double centreYawDeg = 0.0, centrePitchDeg = 0.0;
   std::int64_t maxBytes = kDefaultMaxMapBytes;
 };
 
@@ -28,7 +31,8 @@ struct PanoramaOptions {
 // (EXR, HDR, TIFF, PNG, JPEG, ...) taken as an equirectangular panorama: a latlong map with guard
 // 0 and width W. 8-bit (and other integer) inputs are linearised from sRGB; float inputs are
 // taken as linear. Greyscale becomes grey RGB, alpha is dropped. A partial panorama is placed
-// centred on forward, the rest black. meta.source is set to the file name.
+// centred on (centreYawDeg, centrePitchDeg), the rest black, and meta.covered says where it is
+// (a box that reaches beyond a pole is cut there). meta.source is set to the file name.
 // Throws MapError (message starts with path) for unreadable, truncated or zero-size images,
 // a wrong aspect, or an image larger than options.maxBytes.
 // Reports the fraction read from the calling thread.
@@ -76,8 +80,13 @@ std::optional<ResampleFilter> parseResampleFilter(const std::string& name);
 // content. Parallel (oneTBB); progress is reported from the calling thread. meta is copied from
 // src. A latlong source is read in place, any other source with a guard band below 2 is copied
 // with one first.
+//
+// sourceRotation takes a direction of the result to the source's direction of it (a photograph's
+// horizon correction, horizonRotation): the source is looked up rotated, in the same single
+// resampling. The identity (the default) changes nothing, to the last bit.
 EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress = {},
-               ConvertTiming* timing = nullptr, ResampleFilter filter = kDefaultResampleFilter);
+               ConvertTiming* timing = nullptr, ResampleFilter filter = kDefaultResampleFilter,
+               const Mat3d& sourceRotation = Mat3d(1.0));
 
 // ---- Policies -------------------------------------------------------------------------------
 

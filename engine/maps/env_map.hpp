@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -22,6 +23,18 @@ struct MapMetadata {
   std::string source;       // where the map came from: input file, scene and viewpoint, ...
   std::string createdBy;    // "occ convert", "occ synth", ...
   PixelType pixelType = PixelType::Half;  // on disk
+  // What occ convert took from a photograph's metadata (GPano XMP) or its options.
+  // occ:heading: the compass heading of the map's forward, degrees east of north, [0, 360).
+  std::optional<double> headingDeg;
+  // occ:horizonPitch, occ:horizonRoll: the horizon correction applied, degrees (horizonRotation).
+  double horizonPitchDeg = 0.0, horizonRollDeg = 0.0;
+  // occ:coveredYaw, occ:coveredPitch: the part of the sphere a partial panorama covers, in the
+  // photograph's frame (before the horizon correction), degrees: yaw from .. to (rightwards),
+  // pitch from .. to (upwards). Everything else is black. Absent: the whole sphere.
+  struct Covered {
+    double yawFrom = -180, yawTo = 180, pitchFrom = -90, pitchTo = 90;
+  };
+  std::optional<Covered> covered;
 };
 
 // std::allocator, except that resize() without a value leaves new floats uninitialised (default-

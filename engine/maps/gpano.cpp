@@ -2,6 +2,8 @@
 
 #include "engine/diag/format.hpp"
 #include "engine/io/xmp.hpp"
+#include "engine/maps/cube_input.hpp"
+#include "engine/maps/map_file.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -107,6 +109,12 @@ class Reader {
 
 constexpr double kMaxPixels = 1e7;
 
+// A compass heading wrapped into [0, 360).
+double wrapHeading(double deg) {
+  const double v = std::fmod(deg, 360.0);
+  return v < 0 ? v + 360.0 : v;
+}
+
 std::optional<PhotoPose::Crop> readCrop(Reader& r, int imageW, int imageH) {
   static const char* kNames[] = {"FullPanoWidthPixels",         "FullPanoHeightPixels",
                                  "CroppedAreaImageWidthPixels", "CroppedAreaImageHeightPixels",
@@ -158,11 +166,7 @@ PhotoPose parseGPano(std::string_view xmp, int imageW, int imageH) {
     r.warn("ProjectionType", "\"" + *type + "\" is not equirectangular: no GPano field applies");
     return pose;
   }
-  if (const auto h = r.number("PoseHeadingDegrees", -1e6, 1e6)) {
-    double v = std::fmod(*h, 360.0);
-    if (v < 0) v += 360.0;
-    pose.headingDeg = v;
-  }
+  if (const auto h = r.number("PoseHeadingDegrees", -1e6, 1e6)) pose.headingDeg = wrapHeading(*h);
   pose.pitchDeg = r.number("PosePitchDegrees", -90, 90);
   pose.rollDeg = r.number("PoseRollDegrees", -180, 180);
   pose.crop = readCrop(r, imageW, imageH);
@@ -173,6 +177,23 @@ PhotoPose readPhotoPose(const std::string& path, int imageW, int imageH) {
   const std::string xmp = readXmpPacket(path);
   if (xmp.empty()) return {};
   return parseGPano(xmp, imageW, imageH);
+}
+
+PhotoPose readPhotoPose(const std::string& path) {
+  if (isOccMapFile(path)) return {};
+  try {
+    const auto [w, h] = imageDimensions(path);
+    return readPhotoPose(path, w, h);
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+PhotoPose withOverrides(PhotoPose pose, const PoseOverrides& o) {
+  if (o.headingDeg) pose.headingDeg = wrapHeading(*o.headingDeg);
+  if (o.pitchDeg) pose.pitchDeg = o.pitchDeg;
+  if (o.rollDeg) pose.rollDeg = o.rollDeg;
+  return pose;
 }
 
 }  // namespace occ

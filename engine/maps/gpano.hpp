@@ -41,4 +41,15 @@ PhotoPose parseGPano(std::string_view xmp, int imageWidth, int imageHeight);
 // readXmpPacket (engine/io/xmp.hpp) then parseGPano; empty when the file has no packet.
 PhotoPose readPhotoPose(const std::string& path, int imageWidth, int imageHeight);
 
+// The same with the image's size from its header: empty (no warning) for an OCC map, a file
+// without a packet or an image whose header does not read (reading it then says why).
+PhotoPose readPhotoPose(const std::string& path);
+
+// A pose with the values given (a command's --heading, --horizon-pitch, --horizon-roll) in place
+// of the photograph's own.
+struct PoseOverrides {
+  std::optional<double> headingDeg, pitchDeg, rollDeg;
+};
+PhotoPose withOverrides(PhotoPose pose, const PoseOverrides& overrides);
+
 }  // namespace occ

@@ -110,8 +110,10 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt,
     return img;
   }
 
-  // A partial equirectangular panorama of hfov x vfov, centred on forward: placed into a full
-  // latlong map of the same angular resolution (horizontally), the rest black.
+  // A partial equirectangular panorama of hfov x vfov, centred on (centreYaw, centrePitch):
+  // placed into a full latlong map of the same angular resolution (horizontally), the rest
+  // black. Its rows are latitudes, its columns longitudes (GPano's full canvas is equirectangular),
+  // so the covered region is a latlong box; a box beyond a pole covers nothing there.
   double hfov = opt.hfovDeg.value_or(0), vfov = opt.vfovDeg.value_or(0);
   if (!opt.hfovDeg) hfov = vfov * double(W) / double(H);
   if (!opt.vfovDeg) vfov = hfov * double(H) / double(W);
@@ -126,13 +128,28 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& opt,
                    " texels makes a full panorama too large for the memory budget");
   img.layout = Layout::fromWidth(LayoutKind::LatLong, int(fullW), 0);
   resizeZeroed(img.rgb, std::size_t(img.layout.texelCount()) * 3);
+  if (!std::isfinite(opt.centreYawDeg) || !(std::abs(opt.centrePitchDeg) <= 90.0))
+    throw MapError(path + ": a partial panorama's centre (" + fmt(opt.centreYawDeg) + ", " +
+                   fmt(opt.centrePitchDeg) + ") is not a direction");
   const double hf = degToRad(hfov), vf = degToRad(vfov);
+  const double cy = degToRad(opt.centreYawDeg), cp = degToRad(opt.centrePitchDeg);
+  MapMetadata::Covered covered;
+  covered.yawFrom = opt.centreYawDeg - 0.5 * hfov, covered.yawTo = opt.centreYawDeg + 0.5 * hfov;
+  if (hfov < 360.0)
+    covered.yawFrom = wrapDegrees(covered.yawFrom), covered.yawTo = wrapDegrees(covered.yawTo);
+  covered.pitchFrom = std::max(-90.0, opt.centrePitchDeg - 0.5 * vfov);
+  covered.pitchTo = std::min(90.0, opt.centrePitchDeg + 0.5 * vfov);
+  img.meta.covered = covered;
   const int fw = img.layout.width(), fh = img.layout.height();
   tbb::parallel_for(0, fh, [&](int j) {
     for (int i = 0; i < fw; ++i) {
-      const Vec2d ll = toLatLong(img.layout.texelDirection(i, j));
+      const Vec2d ll0 = toLatLong(img.layout.texelDirection(i, j));
+      // Relative to the centre: longitude wrapped to (-pi, pi], latitude shifted.
+      Vec2d ll(ll0.x - cy, ll0.y - cp);
+      if (ll.x > kPi) ll.x -= kTwoPi;
+      if (ll.x <= -kPi) ll.x += kTwoPi;
       if (std::abs(ll.x) > 0.5 * hf || std::abs(ll.y) > 0.5 * vf) continue;
-      // The partial image is equirectangular over [-hf/2, hf/2] x [-vf/2, vf/2].
+      // The partial image is equirectangular over [-hf/2, hf/2] x [-vf/2, vf/2] around it.
       const double u = (ll.x / hf + 0.5) * double(W) - 0.5, v = (0.5 - ll.y / vf) * double(H) - 0.5;
       const std::int64_t x0 = std::clamp<std::int64_t>(std::int64_t(std::floor(u)), 0, W - 1);
       const std::int64_t y0 = std::clamp<std::int64_t>(std::int64_t(std::floor(v)), 0, H - 1);

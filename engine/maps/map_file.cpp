@@ -15,6 +15,7 @@
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfTileDescriptionAttribute.h>
+#include <OpenEXR/ImfVecAttribute.h>
 #include <OpenEXR/ImfVersion.h>
 
 #include <algorithm>
@@ -187,6 +188,19 @@ MapHeader parseHeader(const std::string& path, const Imf::Header& h) {
   if (const auto* a = attr<Imf::IntAttribute>(h, kAttrVersion)) out.meta.formatVersion = a->value();
   if (const auto* a = attr<Imf::StringAttribute>(h, kAttrSource)) out.meta.source = a->value();
   if (const auto* a = attr<Imf::StringAttribute>(h, kAttrCreatedBy)) out.meta.createdBy = a->value();
+  // The photograph's attributes are optional: a value that is not finite is taken as absent.
+  auto finite = [&](const char* name) -> std::optional<double> {
+    const auto* a = attr<Imf::DoubleAttribute>(h, name);
+    return a && std::isfinite(a->value()) ? std::optional<double>(a->value()) : std::nullopt;
+  };
+  out.meta.headingDeg = finite(kAttrHeading);
+  out.meta.horizonPitchDeg = finite(kAttrHorizonPitch).value_or(0.0);
+  out.meta.horizonRollDeg = finite(kAttrHorizonRoll).value_or(0.0);
+  const auto* cy = attr<Imf::V2dAttribute>(h, kAttrCoveredYaw);
+  const auto* cp = attr<Imf::V2dAttribute>(h, kAttrCoveredPitch);
+  if (cy && cp && std::isfinite(cy->value().x + cy->value().y + cp->value().x + cp->value().y))
+    out.meta.covered =
+        MapMetadata::Covered{cy->value().x, cy->value().y, cp->value().x, cp->value().y};
 
   const auto* layoutAttr = attr<Imf::StringAttribute>(h, kAttrLayout);
   if (!layoutAttr) {

@@ -73,7 +73,7 @@ template <class SM, class DM, class Tap>
 class Resampler {
  public:
   Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, float* out,
-            int dstW, int dstH, Tap tap)
+            int dstW, int dstH, Tap tap, const Mat3d& rotation)
       : tap_(tap),
         sm_(sm),
         dm_(dm),
@@ -81,11 +81,14 @@ class Resampler {
         out_(out),
         w_(dstW),
         h_(dstH),
-        period_(levels.front().wrap ? double(levels.front().w) : 0.0) {}
+        period_(levels.front().wrap ? double(levels.front().w) : 0.0),
+        rotation_(rotation),
+        rotated_(rotation != Mat3d(1.0)) {}
 
   // The separable rows last: convert may have lent them to the source's levels.
   void run(ProgressCounter& progress) {
     if constexpr (!Tap::kFastPaths) return tiles(0, h_, progress);
+    if (rotated_) return tiles(0, h_, progress);  // a rotated source is not separable
     const auto [s0, s1] = separableRows(sm_, dm_);
     tiles(0, s0, progress);
     tiles(s1, h_, progress);
@@ -178,7 +181,8 @@ class Resampler {
     }
   }
 
-  Vec2d exact(double x, double y) const { return sm_.toPixel(dm_.direction(x, y)); }
+  // The identity rotation leaves every direction as it is, to the last bit (1 x + 0 y + 0 z).
+  Vec2d exact(double x, double y) const { return sm_.toPixel(rotation_ * dm_.direction(x, y)); }
   // The same, moved by whole turns of a wrapping (latlong) source to within half a turn of
   // `near`: the mapping is smooth across latlong's seam up to that jump of W texels, so tiles
   // across the seam interpolate like any other (their taps wrap, SourceLevel::texel).
@@ -477,6 +481,8 @@ class Resampler {
   float* out_;
   int w_, h_;
   double period_;  // source texels per turn of a wrapping source, else 0
+  Mat3d rotation_;  // the result's direction -> the source's (convert's sourceRotation)
+  bool rotated_;
 };
 
 }  // namespace
@@ -502,7 +508,7 @@ const char* resampleFilterName(ResampleFilter f) {
 }
 
 EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
-               ConvertTiming* timing, ResampleFilter filter) {
+               ConvertTiming* timing, ResampleFilter filter, const Mat3d& sourceRotation) {
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   auto lap = [&](double ConvertTiming::*field) {
@@ -512,7 +518,8 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
   };
   if (timing) *timing = {};
   checkImage(src, "convert");
-  if (src.layout.kind() == dst.kind() &&
+  const bool rotated = sourceRotation != Mat3d(1.0);
+  if (!rotated && src.layout.kind() == dst.kind() &&
       src.layout.width() - 2 * src.layout.guard() * partsOf(src.layout).nx ==
           dst.width() - 2 * dst.guard() * partsOf(dst).nx &&
       src.layout.height() - 2 * src.layout.guard() * partsOf(src.layout).ny ==
@@ -541,7 +548,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
     // The levels borrow the output's separable rows, which the resampler fills last (with the
     // box filter: the others resample them with the tiles).
     std::pair<int, int> rows{0, 0};
-    if (filter == ResampleFilter::Box)
+    if (filter == ResampleFilter::Box && !rotated)
       s.layout.visit([&](const auto& sm) {
         dst.visit([&](const auto& dm) { rows = separableRows(sm, dm); });
       });
@@ -565,7 +572,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
       using DM = std::decay_t<decltype(dm)>;
       auto run = [&](auto tap) {
         Resampler<SM, DM, decltype(tap)>(sm, dm, levels, out.rgb.data(), dst.width(), dst.height(),
-                                         tap)
+                                         tap, sourceRotation)
             .run(counter);
       };
       if (filter == ResampleFilter::CatmullRom)

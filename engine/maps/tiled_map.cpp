@@ -20,6 +20,7 @@
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfTiledInputPart.h>
 #include <OpenEXR/ImfTiledOutputPart.h>
+#include <OpenEXR/ImfVecAttribute.h>
 #include <OpenEXR/ImfVersion.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -262,6 +263,16 @@ Imf::Header levelHeader(const Layout& base, const Layout& l, const MapMetadata& 
   h.insert(kAttrVersion, Imf::IntAttribute(kMapFormatVersion));
   h.insert(kAttrSource, Imf::StringAttribute(meta.source));
   h.insert(kAttrCreatedBy, Imf::StringAttribute(meta.createdBy));
+  if (meta.headingDeg) h.insert(kAttrHeading, Imf::DoubleAttribute(*meta.headingDeg));
+  if (meta.horizonPitchDeg != 0.0 || meta.horizonRollDeg != 0.0) {
+    h.insert(kAttrHorizonPitch, Imf::DoubleAttribute(meta.horizonPitchDeg));
+    h.insert(kAttrHorizonRoll, Imf::DoubleAttribute(meta.horizonRollDeg));
+  }
+  if (meta.covered) {
+    const MapMetadata::Covered& c = *meta.covered;
+    h.insert(kAttrCoveredYaw, Imf::V2dAttribute(Imath::V2d(c.yawFrom, c.yawTo)));
+    h.insert(kAttrCoveredPitch, Imf::V2dAttribute(Imath::V2d(c.pitchFrom, c.pitchTo)));
+  }
   h.insert(kAttrLevel, Imf::IntAttribute(level));
   if (level == 0) h.insert(kAttrLevels, Imf::IntAttribute(levels));
   return h;

@@ -47,6 +47,11 @@ inline constexpr const char* kAttrSource = "occ:source";
 inline constexpr const char* kAttrCreatedBy = "occ:createdBy";
 inline constexpr const char* kAttrLevel = "occ:level";    // every part of a tiled map: its level
 inline constexpr const char* kAttrLevels = "occ:levels";  // part 0: how many levels (parts)
+inline constexpr const char* kAttrHeading = "occ:heading";            // double, degrees
+inline constexpr const char* kAttrHorizonPitch = "occ:horizonPitch";  // double, degrees
+inline constexpr const char* kAttrHorizonRoll = "occ:horizonRoll";    // double, degrees
+inline constexpr const char* kAttrCoveredYaw = "occ:coveredYaw";      // v2d, degrees
+inline constexpr const char* kAttrCoveredPitch = "occ:coveredPitch";  // v2d, degrees
 // Sets OpenEXR's global thread count to the core count, once.
 void initExrThreads();
 // An exception's message without trailing newlines.

@@ -82,10 +82,4 @@ BuildResult buildNodeMap(const TourNode& node, std::int64_t maxBytes = 4 * kDefa
 // header does not read (buildNodeMap then says why).
 std::int64_t buildMemoryEstimate(const TourNode& node);
 
-// A panorama rotated by Pannellum's horizon correction (horizonPitch, horizonRoll, degrees) and,
-// for a latlong source, shifted up by vOffset degrees (a partial image centred off the horizon):
-// the result's texel in direction d holds the source's radiance in the direction the photo
-// saw it, each a bilinear tap. Same layout as src.
-EnvMap levelPanorama(const EnvMap& src, double horizonPitch, double horizonRoll, double vOffset);
-
 }  // namespace occ

@@ -1,16 +1,15 @@
 // One node's map, converted (engine/tour/build.hpp): occ convert's steps (read, NaN/Inf policy,
 // resample, pixel type, write) with the node's options, the partial placement and horizon
-// correction of its panorama, and the stamp that makes the map self-describing.
+// correction of its panorama (both done by the maps module: the placement when the photo is
+// read, the correction in the resampler's lookup), and the stamp that makes the map
+// self-describing.
 #include "engine/maps/convert.hpp"
 #include "engine/maps/cube_input.hpp"
 #include "engine/tour/build.hpp"
 
-#include <tbb/parallel_for.h>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <type_traits>
 
 namespace fs = std::filesystem;
 
@@ -18,77 +17,11 @@ namespace occ {
 
 namespace {
 
-// Pannellum's horizon correction (libpannellum's render(): the view's pitch and yaw turned by
-// horizonPitch hp and horizonRoll hr before the image is looked up) as a matrix on its frame
-// (X forward, Y right, Z up): the image's direction of a levelled direction.
-struct Pose {
-  double m[3][3];
-  Pose(double hp, double hr) {
-    const double cp = std::cos(hp), sp = std::sin(hp), cr = std::cos(hr), sr = std::sin(hr);
-    const double rows[3][3] = {{cp, sr * sp, cr * sp}, {0.0, cr, -sr}, {-sp, cp * sr, cr * cp}};
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) m[i][j] = rows[i][j];
-  }
-  // occ's frame (right, up, -forward) in and out.
-  Vec3d apply(const Vec3d& d) const {
-    const double v[3] = {-d.z, d.x, d.y};
-    double r[3];
-    for (int i = 0; i < 3; ++i) r[i] = m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2];
-    return {r[1], r[2], -r[0]};
-  }
-};
-
-// Bilinear tap of a map with a guard band of at least 1 (texel centres at +0.5).
-void tap(const EnvMap& m, const Vec2d& p, float* out) {
-  const double x = p.x - 0.5, y = p.y - 0.5;
-  const int x0 = std::clamp(int(std::floor(x)), 0, m.width() - 2);
-  const int y0 = std::clamp(int(std::floor(y)), 0, m.height() - 2);
-  const double fx = std::clamp(x - x0, 0.0, 1.0), fy = std::clamp(y - y0, 0.0, 1.0);
-  const float *a = m.texel(x0, y0), *b = m.texel(x0 + 1, y0), *c = m.texel(x0, y0 + 1),
-              *d = m.texel(x0 + 1, y0 + 1);
-  for (int k = 0; k < 3; ++k)
-    out[k] = float((1 - fy) * ((1 - fx) * a[k] + fx * b[k]) + fy * ((1 - fx) * c[k] + fx * d[k]));
-}
-
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
-
-EnvMap levelPanorama(const EnvMap& src, double horizonPitch, double horizonRoll, double vOffset) {
-  const Pose pose(degToRad(horizonPitch), degToRad(horizonRoll));
-  const double shift = degToRad(vOffset);
-  const bool latlong = src.layout.kind() == LayoutKind::LatLong;
-  const EnvMap guarded = withGuard(src, 2);
-  EnvMap out = allocateEnvMap(src.layout, Fill::None);
-  out.meta = src.meta;
-  // The variant chosen once: with the vertical shift (a partial latlong) or without.
-  auto fill = [&](auto shifted) {
-    tbb::parallel_for(0, out.height(), [&](int j) {
-      for (int i = 0; i < out.width(); ++i) {
-        Vec3d d = pose.apply(out.layout.texelDirection(i, j));
-        float* o = out.texel(i, j);
-        if constexpr (decltype(shifted)::value) {
-          // The partial image was placed centred on the horizon; it belongs vOffset higher.
-          const Vec2d ll = toLatLong(d);
-          const double phi = ll.y - shift;
-          if (std::abs(phi) > kHalfPi) {  // beyond the pole: the photo has nothing there
-            o[0] = o[1] = o[2] = 0.0f;
-            continue;
-          }
-          d = fromLatLong(ll.x, phi);
-        }
-        tap(guarded, guarded.layout.toPixel(d), o);
-      }
-    });
-  };
-  if (latlong && shift != 0.0)
-    fill(std::true_type{});
-  else
-    fill(std::false_type{});
-  return out;
-}
 
 std::int64_t buildMemoryEstimate(const TourNode& node) {
   const PanoramaSource& p = *node.panorama;
@@ -109,10 +42,9 @@ std::int64_t buildMemoryEstimate(const TourNode& node) {
     const ConvertSpec& c = node.convert;
     if (c.width) delta = kTwoPi / *c.width;
     if (c.delta) delta = *c.delta;
-    const bool level = p.horizonPitch != 0.0 || p.horizonRoll != 0.0 || p.vOffset != 0.0;
     const std::int64_t map =
         Layout::fromDelta(c.layout, delta, defaultGuard(c.layout)).texelCount();
-    return photo * 12 * (level ? 2 : 1) + map * 18;
+    return photo * 12 + map * 18;
   } catch (const std::exception&) {
     return 0;
   }
@@ -138,13 +70,12 @@ BuildResult buildNodeMap(const TourNode& node, std::int64_t maxBytes, const Prog
     PanoramaOptions po;
     po.hfovDeg = p.hfov;
     po.vfovDeg = p.vfov;
+    po.centrePitchDeg = p.vOffset;
     po.maxBytes = maxBytes;
     src = loadPanoramaOrMap(p.files[0], po, stage(0.0, 0.35));
   }
   BuildResult r;
   r.counts = sanitizeTexels(src, NegativePolicy::Keep);
-  if (p.horizonPitch != 0.0 || p.horizonRoll != 0.0 || p.vOffset != 0.0)
-    src = levelPanorama(src, p.horizonPitch, p.horizonRoll, p.vOffset);
 
   const ConvertSpec& c = node.convert;
   const double delta = c.width ? kTwoPi / *c.width : c.delta ? *c.delta : defaultDelta(src);
@@ -154,7 +85,9 @@ BuildResult buildNodeMap(const TourNode& node, std::int64_t maxBytes, const Prog
                    std::to_string(dst.height()) + " map of node '" + node.id +
                    "' needs more than the memory budget of " + std::to_string(maxBytes >> 20) +
                    " MiB");
-  EnvMap out = convert(src, dst, stage(0.35, 0.6));
+  EnvMap out = convert(src, dst, stage(0.35, 0.6), nullptr, kDefaultResampleFilter,
+                       horizonRotation(degToRad(p.horizonPitch), degToRad(p.horizonRoll)));
+  out.meta.horizonPitchDeg = p.horizonPitch, out.meta.horizonRollDeg = p.horizonRoll;
   src = EnvMap();  // free the photo before the map is written
   if (c.pixelType) {
     out.meta.pixelType = *c.pixelType;

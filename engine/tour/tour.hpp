@@ -88,6 +88,9 @@ struct TourNode {
   ConvertSpec convert;                     // how (defaults inherited key by key)
   std::optional<Autorotate> autorotate;
   double north = 0.0;             // the yaw, in the tour's world frame, of this panorama's forward
+  // `north: map`: north is the map's heading (occ:heading, docs/map-format.md), read when the
+  // tour is loaded with its map files checked; 0 with a warning when the map has none.
+  bool northFromMap = false;
   std::optional<Vec3d> position;  // metres, world frame of docs/geometry.md
   Camera view;                    // the node's own view (defaults inherited), limited by `limits`
   ViewLimits limits;              // intersect()ed with the hard limits

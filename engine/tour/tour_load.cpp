@@ -1,6 +1,7 @@
 // The tour file as a whole (engine/tour/tour_parser.hpp): ids, targets, maps and the start, the
 // merge of `defaults:` into every node, and the entry points loadTour / parseTour.
 #include "engine/io/path.hpp"
+#include "engine/maps/map_file.hpp"
 #include "engine/tour/tour_parser.hpp"
 
 #include <yaml-cpp/depthguard.h>
@@ -65,6 +66,23 @@ void Parser::resolveMap(RawNode& r, const fs::path& dir, const std::string& wher
   if (!options_.checkMapFiles) return;
   std::error_code ec;
   const auto st = fs::status(r.n.map, ec);
+  if (r.n.northFromMap && fs::is_regular_file(st)) {
+    std::string why;
+    try {
+      const MapHeader header = readMapHeader(r.n.map);
+      if (header.meta.headingDeg)
+        r.n.north = wrapDegrees(*header.meta.headingDeg);
+      else
+        why =
+            "has no heading (occ:heading: occ convert --heading, or a photo with GPano "
+            "PoseHeadingDegrees)";
+    } catch (const std::exception& e) {
+      why = std::string("does not read (") + e.what() + ")";
+    }
+    if (!why.empty())
+      warning(r.northMark, "north-map",
+              where + ": north: map, but map '" + r.n.mapAsWritten + "' " + why + "; north 0");
+  }
   if (fs::is_directory(st)) {
     error(r.n.mapMark, "missing-map",
           where + ": map '" + r.n.mapAsWritten + "' is a directory, expected a map file");

@@ -58,6 +58,7 @@ struct RawHotspot {
 
 struct RawNode {
   TourNode n;
+  SourceMark northMark;  // of `north: map`
   RawCommon common;
   std::vector<RawHotspot> hotspots;
   bool hasId = false;

@@ -373,7 +373,11 @@ RawNode Parser::node(const YAML::Node& n, const std::string& where, const fs::pa
       if (!hasMap) r.n.mapMark = markOf(e.value);
       r.n.panorama = panorama(e.value, where + ".panorama", dir);
     } else if (e.key == "north") {
-      if (auto v = number(e.value, where + ".north")) r.n.north = wrapDegrees(*v);
+      r.northMark = markOf(e.value);
+      if (e.value.IsScalar() && e.value.Scalar() == "map")
+        r.n.northFromMap = true;  // the map's heading (tour_load.cpp: resolveMap)
+      else if (auto v = number(e.value, where + ".north"))
+        r.n.north = wrapDegrees(*v);
     } else if (e.key == "position") {
       if (!e.value.IsSequence() || e.value.size() != 3) {
         error(markOf(e.value), "type",

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace occ {
 namespace {
@@ -73,6 +75,45 @@ TEST(Direction, ViewBasisIsOrthonormalAndDefinedAtThePoles) {
   EXPECT_EQ(f.right, Vec3d(1, 0, 0));
   // Yaw grows to the right (towards +X).
   EXPECT_NEAR(viewDirection(kHalfPi, 0).x, 1, 1e-15);
+}
+
+// Pannellum's correction, literally as libpannellum's render() turns a view (pitch, yaw) before
+// its lookup, in its own frame; here made a direction of occ's frame.
+Vec3d pannellumCorrected(double pitch, double yaw, double hp, double hr) {
+  const double x = std::cos(hr) * std::sin(pitch) * std::sin(hp) +
+                   std::cos(pitch) *
+                       (std::cos(hp) * std::cos(yaw) + std::sin(hr) * std::sin(hp) * std::sin(yaw));
+  const double y = -std::sin(pitch) * std::sin(hr) + std::cos(pitch) * std::cos(hr) * std::sin(yaw);
+  const double z = std::cos(hr) * std::cos(hp) * std::sin(pitch) +
+                   std::cos(pitch) * (-std::cos(yaw) * std::sin(hp) +
+                                      std::cos(hp) * std::sin(hr) * std::sin(yaw));
+  const double p2 = std::asin(std::clamp(z, -1.0, 1.0)), y2 = std::atan2(y, x);
+  return viewDirection(y2, p2);
+}
+
+TEST(Direction, TheHorizonRotationIsPannellums) {
+  EXPECT_TRUE(horizonRotation(0.0, 0.0) == Mat3d(1.0));  // exactly
+  for (const auto& [hp, hr] :
+       {std::pair{10.0, 0.0}, std::pair{0.0, -7.0}, std::pair{4.0, 12.0}, std::pair{-35.0, 80.0}}) {
+    const Mat3d r = horizonRotation(degToRad(hp), degToRad(hr));
+    EXPECT_NEAR(glm::determinant(r), 1.0, 1e-12);
+    double worst = 0.0;
+    for (double yaw : {-150.0, -60.0, 0.0, 35.0, 120.0})
+      for (double pitch : {-60.0, -10.0, 0.0, 25.0, 70.0}) {
+        const Vec3d want =
+            pannellumCorrected(degToRad(pitch), degToRad(yaw), degToRad(hp), degToRad(hr));
+        worst =
+            std::max(worst, glm::length(r * viewDirection(degToRad(yaw), degToRad(pitch)) - want));
+      }
+    EXPECT_LT(worst, 1e-12) << hp << " " << hr;
+  }
+  // The signs, in words: pitched up 10 degrees, the levelled forward is what the photo has 10
+  // degrees below its centre; rolled 10 degrees (the horizon turned counterclockwise in the
+  // image), the levelled right is what the photo has 10 degrees above its right.
+  const Vec3d down = horizonRotation(degToRad(10.0), 0.0) * kForward;
+  EXPECT_NEAR(down.y, -std::sin(degToRad(10.0)), 1e-12);
+  const Vec3d right = horizonRotation(0.0, degToRad(10.0)) * Vec3d(1.0, 0.0, 0.0);
+  EXPECT_NEAR(right.y, std::sin(degToRad(10.0)), 1e-12);
 }
 
 TEST(Cylinder, OwnerFollowsTheSeamRule) {

@@ -229,48 +229,35 @@ TEST(Build, ShellQuotingAndJobLinesAreSelfContained) {
                 "' --node 'a' --force --max-memory 2.5");
 }
 
-// Pannellum's correction, literally as libpannellum's render() turns a view (pitch, yaw) before
-// its lookup, in its own frame; here made a direction of occ's frame.
-Vec3d pannellumCorrected(double pitch, double yaw, double hp, double hr) {
-  const double x = std::cos(hr) * std::sin(pitch) * std::sin(hp) +
-                   std::cos(pitch) *
-                       (std::cos(hp) * std::cos(yaw) + std::sin(hr) * std::sin(hp) * std::sin(yaw));
-  const double y = -std::sin(pitch) * std::sin(hr) + std::cos(pitch) * std::cos(hr) * std::sin(yaw);
-  const double z = std::cos(hr) * std::cos(hp) * std::sin(pitch) +
-                   std::cos(pitch) * (-std::cos(yaw) * std::sin(hp) +
-                                      std::cos(hp) * std::sin(hr) * std::sin(yaw));
-  const double p2 = std::asin(std::clamp(z, -1.0, 1.0)), y2 = std::atan2(y, x);
-  return viewDirection(y2, p2);
-}
-
-TEST(Build, TheHorizonCorrectionIsPannellums) {
-  const int w = 512;
-  EnvMap photo = EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, w, 0));
-  for (int j = 0; j < photo.height(); ++j)
-    for (int i = 0; i < w; ++i) {
-      const Vec3d d = photo.layout.texelDirection(i, j);
-      float* t = photo.texel(i, j);
-      t[0] = float(d.x), t[1] = float(d.y), t[2] = float(d.z);
-    }
-  for (const auto& [hp, hr] : {std::pair{10.0, 0.0}, std::pair{0.0, -7.0}, std::pair{4.0, 12.0}}) {
-    const EnvMap level = levelPanorama(photo, hp, hr, 0.0);
-    double worst = 0.0;
-    for (double yaw : {-150.0, -60.0, 0.0, 35.0, 120.0})
-      for (double pitch : {-60.0, -10.0, 0.0, 25.0, 70.0}) {
-        // Where the levelled map looks, the photo's direction Pannellum looks up.
-        const Vec3d want =
-            pannellumCorrected(degToRad(pitch), degToRad(yaw), degToRad(hp), degToRad(hr));
-        const Vec2d px = level.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
-        const float* t = level.texel(int(px.x), int(px.y));
-        worst = std::max(worst, glm::length(Vec3d(t[0], t[1], t[2]) - want));
-      }
-    EXPECT_LT(worst, 0.02) << hp << " " << hr;  // a texel is 0.012 rad
-  }
-  // The sign, in words: with horizonPitch 10 the levelled forward shows what the photo has
-  // 10 degrees below its centre.
-  const EnvMap level = levelPanorama(photo, 10.0, 0.0, 0.0);
-  const Vec2d px = level.layout.toPixel(kForward);
-  EXPECT_NEAR(level.texel(int(px.x), int(px.y))[1], -std::sin(degToRad(10.0)), 0.01);
+TEST(Build, TheHorizonCorrectionIsAppliedInTheConversion) {
+  const fs::path dir = test::scratchDir("build");
+  // A 2:1 photo whose value is its pixel's pitch in degrees plus 100.
+  std::vector<float> rgb(256 * 128 * 3);
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 256; ++x)
+      for (int c = 0; c < 3; ++c)
+        rgb[(y * 256 + x) * 3 + c] = float(100.0 + 180.0 * (0.5 - (y + 0.5) / 128.0));
+  test::writePixels((dir / "tilted.exr").string(), 256, 128, rgb);
+  test::writeText(dir / "tour.yaml", R"(occ_tour: 1
+nodes:
+  - id: t
+    panorama: {image: tilted.exr, horizon: {pitch: 10, roll: 0}}
+    convert: {layout: latlong, pixel_type: float}
+)");
+  const Tour t = load(dir / "tour.yaml");
+  buildNodeMap(t.nodes[0]);
+  const EnvMap m = readMap(t.nodes[0].map);
+  auto at = [&](double yaw, double pitch) {
+    const Vec2d px = m.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
+    return m.texel(int(px.x), int(px.y))[0];
+  };
+  // Pitched up 10 degrees: the levelled forward is what the photo has 10 degrees below its
+  // centre, the levelled back what it has 10 above its back (horizonRotation; its Pannellum
+  // check is tests/geometry).
+  EXPECT_NEAR(at(0, 0), 90.0, 1.0);
+  EXPECT_NEAR(at(180, 0), 110.0, 1.0);
+  EXPECT_NEAR(at(90, 0), 100.0, 1.0);
+  EXPECT_DOUBLE_EQ(m.meta.horizonPitchDeg, 10.0);
 }
 
 TEST(Build, APartialPhotoIsPlacedAtItsVerticalOffset) {

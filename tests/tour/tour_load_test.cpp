@@ -1,5 +1,6 @@
 // The tour file: loading, defaults inheritance, auto hotspot directions, and every validation
 // error with its line and column.
+#include "engine/maps/map_file.hpp"
 #include "engine/tour/tour.hpp"
 
 #include <gtest/gtest.h>
@@ -198,6 +199,49 @@ nodes:
   EXPECT_NEAR(toC.pitch, -45.0, 1e-12);
   const Hotspot& toA = l.tour.nodes[1].hotspots[0];
   EXPECT_NEAR(toA.yaw, -135.0, 1e-12);  // back: world 225 = -135, b's north 0
+}
+
+TEST(TourLoad, NorthMapTakesTheMapsHeading) {
+  // b's map says its forward faces compass heading 30 (occ convert --heading 30): with
+  // `north: map` that is b's north, and the hotspot from a (world yaw 45) is at yaw 15 in b.
+  const fs::path dir = scratch("north-map");
+  EnvMap m = EnvMap::allocate(Layout::fromWidth(LayoutKind::Cross, 64, kRenderGuard));
+  m.meta.headingDeg = 30.0;
+  writeMap(m, (dir / "maps" / "headed.exr").string());
+  m.meta.headingDeg.reset();
+  writeMap(m, (dir / "maps" / "plain.exr").string());
+  const TourLoad l = parse(R"(occ_tour: 1
+nodes:
+  - id: a
+    map: maps/hall.exr
+    position: [0, 1.6, 0]
+  - id: b
+    map: maps/headed.exr
+    north: map
+    position: [-3, 1.6, 3]
+    hotspots: [{id: to-a, target: a}]
+  - {id: c, map: maps/plain.exr, north: map}
+  - {id: d, map: maps/garden.exr, north: 12}
+)",
+                           "north-map");
+  ASSERT_FALSE(hasErrors(l.diagnostics)) << joinDiagnostics(l.diagnostics);
+  EXPECT_TRUE(l.tour.nodes[1].northFromMap);
+  EXPECT_DOUBLE_EQ(l.tour.nodes[1].north, 30.0);
+  EXPECT_NEAR(l.tour.nodes[1].hotspots[0].yaw, 15.0, 1e-12);  // world 45 seen from b
+  // A map without a heading: north 0 and a warning where `north: map` stands.
+  EXPECT_DOUBLE_EQ(l.tour.nodes[2].north, 0.0);
+  const Diagnostic* w = at(l, 11, 41);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->severity, Severity::Warning);
+  EXPECT_TRUE(contains(w->message, "node 'c': north: map, but map 'maps/plain.exr' has no heading"))
+      << w->message;
+  // Other nodes are unchanged: a number stays a number, no key is 0.
+  EXPECT_FALSE(l.tour.nodes[3].northFromMap);
+  EXPECT_DOUBLE_EQ(l.tour.nodes[3].north, 12.0);
+  EXPECT_DOUBLE_EQ(l.tour.nodes[0].north, 0.0);
+  // Anything else than a number or `map` is an error.
+  const TourLoad bad = parse("occ_tour: 1\nnodes:\n  - {id: a, map: maps/hall.exr, north: maps}\n");
+  EXPECT_TRUE(hasErrors(bad.diagnostics));
 }
 
 TEST(TourLoad, MissingDirectionWithoutPositionsIsAnError) {
