@@ -229,28 +229,37 @@ TEST(Build, ShellQuotingAndJobLinesAreSelfContained) {
                 "' --node 'a' --force --max-memory 2.5");
 }
 
-TEST(Build, TheHorizonCorrectionIsAppliedInTheConversion) {
+// A photo of w x h pixels spanning vfov degrees, its value the pixel's pitch above the photo's
+// centre in degrees plus 100, built as the one node of a tour with the given panorama keys: the
+// map (latlong, float).
+EnvMap buildPitchPhoto(int w, int h, double vfov, const std::string& panorama) {
   const fs::path dir = test::scratchDir("build");
-  // A 2:1 photo whose value is its pixel's pitch in degrees plus 100.
-  std::vector<float> rgb(256 * 128 * 3);
-  for (int y = 0; y < 128; ++y)
-    for (int x = 0; x < 256; ++x)
+  std::vector<float> rgb(std::size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c)
-        rgb[(y * 256 + x) * 3 + c] = float(100.0 + 180.0 * (0.5 - (y + 0.5) / 128.0));
-  test::writePixels((dir / "tilted.exr").string(), 256, 128, rgb);
-  test::writeText(dir / "tour.yaml", R"(occ_tour: 1
-nodes:
-  - id: t
-    panorama: {image: tilted.exr, horizon: {pitch: 10, roll: 0}}
-    convert: {layout: latlong, pixel_type: float}
-)");
+        rgb[(std::size_t(y) * w + x) * 3 + c] = float(100.0 + vfov * (0.5 - (y + 0.5) / h));
+  test::writePixels((dir / "photo.exr").string(), w, h, rgb);
+  test::writeText(dir / "tour.yaml",
+                  "occ_tour: 1\nnodes:\n  - id: p\n    panorama: {image: "
+                  "photo.exr" +
+                      panorama +
+                      "}\n    convert: {layout: latlong, "
+                      "pixel_type: float}\n");
   const Tour t = load(dir / "tour.yaml");
   buildNodeMap(t.nodes[0]);
-  const EnvMap m = readMap(t.nodes[0].map);
-  auto at = [&](double yaw, double pitch) {
-    const Vec2d px = m.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
-    return m.texel(int(px.x), int(px.y))[0];
-  };
+  return readMap(t.nodes[0].map);
+}
+
+// The red value of map m in the direction (yaw, pitch), degrees.
+float valueAt(const EnvMap& m, double yaw, double pitch) {
+  const Vec2d px = m.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
+  return m.texel(int(px.x), int(px.y))[0];
+}
+
+TEST(Build, TheHorizonCorrectionIsAppliedInTheConversion) {
+  const EnvMap m = buildPitchPhoto(256, 128, 180, ", horizon: {pitch: 10, roll: 0}");
+  auto at = [&](double yaw, double pitch) { return valueAt(m, yaw, pitch); };
   // Pitched up 10 degrees: the levelled forward is what the photo has 10 degrees below its
   // centre, the levelled back what it has 10 above its back (horizonRotation; its Pannellum
   // check is tests/geometry).
@@ -261,28 +270,9 @@ nodes:
 }
 
 TEST(Build, APartialPhotoIsPlacedAtItsVerticalOffset) {
-  const fs::path dir = test::scratchDir("build");
-  // 90 x 45 degrees, 128 x 64 pixels, centred 20 degrees above the horizon: value = the
-  // pixel's pitch above the photo's own centre, in degrees, plus 100.
-  std::vector<float> rgb(128 * 64 * 3);
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 128; ++x)
-      for (int c = 0; c < 3; ++c)
-        rgb[(y * 128 + x) * 3 + c] = float(100.0 + 45.0 * (0.5 - (y + 0.5) / 64.0));
-  test::writePixels((dir / "part.exr").string(), 128, 64, rgb);
-  test::writeText(dir / "tour.yaml", R"(occ_tour: 1
-nodes:
-  - id: p
-    panorama: {image: part.exr, hfov: 90, vfov: 45, v_offset: 20}
-    convert: {layout: latlong, pixel_type: float}
-)");
-  const Tour t = load(dir / "tour.yaml");
-  buildNodeMap(t.nodes[0]);
-  const EnvMap m = readMap(t.nodes[0].map);
-  auto at = [&](double yaw, double pitch) {
-    const Vec2d px = m.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
-    return m.texel(int(px.x), int(px.y))[0];
-  };
+  // 90 x 45 degrees, 128 x 64 pixels, centred 20 degrees above the horizon.
+  const EnvMap m = buildPitchPhoto(128, 64, 45, ", hfov: 90, vfov: 45, v_offset: 20");
+  auto at = [&](double yaw, double pitch) { return valueAt(m, yaw, pitch); };
   EXPECT_NEAR(at(0, 20), 100.0, 0.6);   // the photo's centre
   EXPECT_NEAR(at(10, 35), 115.0, 0.6);  // 15 degrees above it
   EXPECT_NEAR(at(-30, 0), 80.0, 0.6);   // 20 below it
