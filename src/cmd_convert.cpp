@@ -4,6 +4,7 @@
 #include "engine/io/path.hpp"
 #include "engine/maps/convert.hpp"
 #include "engine/maps/cube_input.hpp"
+#include "engine/maps/gpano.hpp"
 #include "engine/maps/levels.hpp"
 #include "engine/maps/tiled_map.hpp"
 #include "engine/maps/tiled_map_writer.hpp"
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace {
 
@@ -32,7 +34,52 @@ struct Options {
   double memoryMiB = 1024, maxMemoryGiB = 0;
   bool timing = false, check = false;
   std::string filter = occ::resampleFilterName(occ::kDefaultResampleFilter);
+  std::optional<double> heading, horizonPitch, horizonRoll;  // override the photo's GPano pose
 };
+
+// ---- The photograph's pose: GPano XMP, or the options in its place -------------------------
+
+void addPoseOptions(CLI::App& app, Options& o) {
+  app.add_option("--heading", o.heading,
+                 "Compass heading of the panorama's centre, degrees east of north: stored in the "
+                 "map (occ:heading) for tours whose nodes say `north: map` (default: GPano's "
+                 "PoseHeadingDegrees, if any)")
+      ->check(CLI::Range(-360.0, 360.0));
+  app.add_option("--horizon-pitch", o.horizonPitch,
+                 "The camera's pitch, degrees (up positive): the horizon is levelled by undoing "
+                 "it, as Pannellum's horizonPitch (default: GPano's PosePitchDegrees, or 0)")
+      ->check(CLI::Range(-90.0, 90.0));
+  app.add_option("--horizon-roll", o.horizonRoll,
+                 "The camera's roll, degrees (positive: the horizon turns counterclockwise in the "
+                 "image), undone like Pannellum's horizonRoll (default: GPano's PoseRollDegrees, "
+                 "or 0)")
+      ->check(CLI::Range(-180.0, 180.0));
+}
+
+// The pose this conversion applies: the input's GPano fields (a photograph; none for an OCC map
+// or a cube) with the options in their place.
+occ::PhotoPose photoPose(const Options& o) {
+  occ::PhotoPose pose = o.cube.empty() ? occ::readPhotoPose(o.in) : occ::PhotoPose{};
+  if (o.hfov > 0 || o.vfov > 0) pose.crop.reset();  // the options say where the image lies
+  return occ::withOverrides(std::move(pose), {o.heading, o.horizonPitch, o.horizonRoll});
+}
+
+// What was applied, in one line (empty when nothing was).
+std::string describePose(const occ::PhotoPose& p) {
+  std::string s;
+  auto add = [&s](const char* format, double a, double b = 0, double c = 0, double d = 0) {
+    char b0[160];
+    std::snprintf(b0, sizeof b0, format, a, b, c, d);
+    s += (s.empty() ? "" : ", ") + std::string(b0);
+  };
+  if (p.headingDeg) add("heading %g deg", *p.headingDeg);
+  if (p.pitchDeg.value_or(0) != 0 || p.rollDeg.value_or(0) != 0)
+    add("horizon levelled (pitch %g, roll %g deg)", p.pitchDeg.value_or(0), p.rollDeg.value_or(0));
+  if (p.crop)
+    add("a %g x %g deg partial panorama placed at yaw %g, pitch %g deg", p.crop->hfovDeg,
+        p.crop->vfovDeg, p.crop->centreYawDeg, p.crop->centrePitchDeg);
+  return s;
+}
 
 int run(const Options& o);
 
@@ -127,6 +174,7 @@ occ::cli::Register reg{
            "Print the resampling time and speed in Mtexels/s, and the reading and writing times");
        app.add_flag("--check", o->check,
                     "Print the solid-angle-weighted mean radiance of input and output");
+       addPoseOptions(app, *o);
        return [o] { return run(*o); };
      }}};
 
@@ -150,6 +198,11 @@ int run(const Options& o) {
   if (o.hfov > 0) popt.hfovDeg = o.hfov;
   if (o.vfov > 0) popt.vfovDeg = o.vfov;
   popt.maxBytes = 2 * budget;  // the input, whole as float
+  const occ::PhotoPose pose = photoPose(o);
+  if (pose.crop) {
+    popt.hfovDeg = pose.crop->hfovDeg, popt.vfovDeg = pose.crop->vfovDeg;
+    popt.centreYawDeg = pose.crop->centreYawDeg, popt.centrePitchDeg = pose.crop->centrePitchDeg;
+  }
   // One bar for the whole command (reading, converting, writing: about 35 / 25 / 40 % of the
   // time for a large panorama); lines printed on the way leave it intact.
   occ::cli::ProgressBar bar("convert");
@@ -168,6 +221,9 @@ int run(const Options& o) {
                                               2 * budget, bar.stage(0.0, 0.35));
   }
   const double readSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  for (const std::string& w : pose.warnings) say("%s: %s\n", o.in.c_str(), w.c_str());
+  if (const std::string applied = describePose(pose); !applied.empty())
+    say("%s: %s\n", o.in.c_str(), applied.c_str());
 
   const auto counts = occ::sanitizeTexels(
       src, o.negatives == "clamp" ? occ::NegativePolicy::Clamp : occ::NegativePolicy::Keep);
@@ -199,6 +255,9 @@ int run(const Options& o) {
   // are clamped to the range of the 2 x 2 source texels around each tap (catmull-rom), so no
   // output value leaves the range of the input's (docs/map-format.md).
   occ::MapMetadata meta = src.meta;
+  const double pitch = pose.pitchDeg.value_or(0.0), roll = pose.rollDeg.value_or(0.0);
+  meta.headingDeg = pose.headingDeg;
+  meta.horizonPitchDeg = pitch, meta.horizonRollDeg = roll;
   std::string why;
   if (o.pixelType == "auto") {
     const auto choice = occ::chooseMapPixelType(src);
@@ -224,7 +283,9 @@ int run(const Options& o) {
   if (o.check) in = occ::mapStats(src);
   const auto t1 = Clock::now();
   occ::ConvertTiming timing;
-  auto bands = std::make_unique<occ::ConvertBands>(src, dst, *occ::parseResampleFilter(o.filter));
+  auto bands = std::make_unique<occ::ConvertBands>(
+      src, dst, *occ::parseResampleFilter(o.filter),
+      occ::horizonRotation(occ::degToRad(pitch), occ::degToRad(roll)));
   occ::writeMapInBands(
       dst, meta, o.out,
       [&](int y0, int rows, float* rgb) {

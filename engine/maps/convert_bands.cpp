@@ -67,7 +67,7 @@ struct Prepared {
 }  // namespace
 
 EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
-               ConvertTiming* timing, ResampleFilter filter) {
+               ConvertTiming* timing, ResampleFilter filter, const Mat3d& sourceRotation) {
   auto t = Clock::now();
   auto lap = [&](double ConvertTiming::*field) {
     if (timing) timing->*field = since(t);
@@ -75,7 +75,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
   };
   if (timing) *timing = {};
   checkImage(src, "convert");
-  if (sameTexels(src.layout, dst)) {
+  if (sourceRotation == Mat3d(1.0) && sameTexels(src.layout, dst)) {
     EnvMap out = withGuard(src, dst.guard());
     out.layout = dst;
     lap(&ConvertTiming::resample);
@@ -88,7 +88,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress,
   out.meta = src.meta;
   lap(&ConvertTiming::allocate);
   Prepared p(src, filter);
-  const auto r = makeRowResampler(p.s->layout, dst, p.rip.levels, filter, p.mean);
+  const auto r = makeRowResampler(p.s->layout, dst, p.rip.levels, filter, p.mean, sourceRotation);
   // The levels borrow the output's separable rows, which the resampler fills last.
   const auto [s0, s1] = r->separableBlock();
   const std::size_t rowFloats = std::size_t(dst.width()) * 3;
@@ -133,18 +133,20 @@ struct ConvertBands::Impl {
   }
 };
 
-ConvertBands::ConvertBands(const EnvMap& src, const Layout& dst, ResampleFilter filter)
+ConvertBands::ConvertBands(const EnvMap& src, const Layout& dst, ResampleFilter filter,
+                           const Mat3d& sourceRotation)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   const auto t = Clock::now();
   checkImage(src, "convert");
   m.dst = dst;
-  if (sameTexels(src.layout, dst)) {
+  if (sourceRotation == Mat3d(1.0) && sameTexels(src.layout, dst)) {
     m.same = withGuard(src, dst.guard());
     m.same.layout = dst;
   } else {
     m.prep.emplace(src, filter);
-    m.rows = makeRowResampler(m.prep->s->layout, m.dst, m.prep->rip.levels, filter, m.prep->mean);
+    m.rows = makeRowResampler(m.prep->s->layout, m.dst, m.prep->rip.levels, filter, m.prep->mean,
+                              sourceRotation);
     m.separable = m.rows->separableBlock();
     m.copies = coincidentGuardCopies(dst);
     m.bySource.resize(m.copies.size());

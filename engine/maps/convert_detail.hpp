@@ -81,6 +81,7 @@ class RowResampler {
 // contents may be replaced before a fill, with level 0 unchanged) must outlive it.
 std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
                                                const std::vector<SourceLevel>& levels,
-                                               ResampleFilter filter, float mean);
+                                               ResampleFilter filter, float mean,
+                                               const Mat3d& rotation);
 
 }  // namespace occ::detail

@@ -67,18 +67,22 @@ template <class SM, class DM, class Tap>
 class Resampler {
  public:
   Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int dstW, int dstH,
-            Tap tap)
+            Tap tap, const Mat3d& rotation)
       : tap_(tap),
         sm_(sm),
         dm_(dm),
         levels_(levels),
         w_(dstW),
         h_(dstH),
-        period_(levels.front().wrap ? double(levels.front().w) : 0.0) {}
+        period_(levels.front().wrap ? double(levels.front().w) : 0.0),
+        rotation_(rotation),
+        rotated_(rotation != Mat3d(1.0)) {}
 
-  // The rows whose mapping is separable (none without the fast paths).
+  // The rows whose mapping is separable (none without the fast paths, none from a rotated
+  // source).
   std::pair<int, int> separableBlock() const {
     if constexpr (!Tap::kFastPaths) return {0, 0};
+    if (rotated_) return {0, 0};
     return separableRows(sm_, dm_);
   }
 
@@ -190,7 +194,8 @@ class Resampler {
     }
   }
 
-  Vec2d exact(double x, double y) const { return sm_.toPixel(dm_.direction(x, y)); }
+  // The identity rotation leaves every direction as it is, to the last bit (1 x + 0 y + 0 z).
+  Vec2d exact(double x, double y) const { return sm_.toPixel(rotation_ * dm_.direction(x, y)); }
   // The same, moved by whole turns of a wrapping (latlong) source to within half a turn of
   // `near`: the mapping is smooth across latlong's seam up to that jump of W texels, so tiles
   // across the seam interpolate like any other (their taps wrap, SourceLevel::texel).
@@ -489,6 +494,8 @@ class Resampler {
   const std::vector<SourceLevel>& levels_;
   int w_, h_;
   double period_;         // source texels per turn of a wrapping source, else 0
+  Mat3d rotation_;        // the result's direction -> the source's (convert's sourceRotation)
+  bool rotated_;
   float* out_ = nullptr;  // the window's rows [wy0_, wy1_)
   int wy0_ = 0, wy1_ = 0;
   std::optional<Filter1D> fx_, fy_;  // the separable block's, once made
@@ -524,8 +531,8 @@ template <class SM, class DM, class Tap>
 class RowResamplerOf final : public RowResampler {
  public:
   RowResamplerOf(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int w, int h,
-                 Tap tap)
-      : r_(sm, dm, levels, w, h, tap) {}
+                 Tap tap, const Mat3d& rotation)
+      : r_(sm, dm, levels, w, h, tap, rotation) {}
   std::pair<int, int> separableBlock() const override { return r_.separableBlock(); }
   void fill(int y0, int y1, float* out, ProgressCounter& progress) override {
     r_.run(y0, y1, out, progress);
@@ -539,14 +546,15 @@ class RowResamplerOf final : public RowResampler {
 
 std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
                                                const std::vector<SourceLevel>& levels,
-                                               ResampleFilter filter, float mean) {
+                                               ResampleFilter filter, float mean,
+                                               const Mat3d& rotation) {
   return src.visit([&](const auto& sm) {
     return dst.visit([&](const auto& dm) -> std::unique_ptr<RowResampler> {
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
       auto make = [&](auto tap) -> std::unique_ptr<RowResampler> {
-        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(sm, dm, levels, dst.width(),
-                                                                       dst.height(), tap);
+        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(
+            sm, dm, levels, dst.width(), dst.height(), tap, rotation);
       };
       if (filter == ResampleFilter::CatmullRom) return make(CatmullRomTap{mean});
       return make(BilinearTap{});

@@ -229,73 +229,50 @@ TEST(Build, ShellQuotingAndJobLinesAreSelfContained) {
                 "' --node 'a' --force --max-memory 2.5");
 }
 
-// Pannellum's correction, literally as libpannellum's render() turns a view (pitch, yaw) before
-// its lookup, in its own frame; here made a direction of occ's frame.
-Vec3d pannellumCorrected(double pitch, double yaw, double hp, double hr) {
-  const double x = std::cos(hr) * std::sin(pitch) * std::sin(hp) +
-                   std::cos(pitch) *
-                       (std::cos(hp) * std::cos(yaw) + std::sin(hr) * std::sin(hp) * std::sin(yaw));
-  const double y = -std::sin(pitch) * std::sin(hr) + std::cos(pitch) * std::cos(hr) * std::sin(yaw);
-  const double z = std::cos(hr) * std::cos(hp) * std::sin(pitch) +
-                   std::cos(pitch) * (-std::cos(yaw) * std::sin(hp) +
-                                      std::cos(hp) * std::sin(hr) * std::sin(yaw));
-  const double p2 = std::asin(std::clamp(z, -1.0, 1.0)), y2 = std::atan2(y, x);
-  return viewDirection(y2, p2);
+// A photo of w x h pixels spanning vfov degrees, its value the pixel's pitch above the photo's
+// centre in degrees plus 100, built as the one node of a tour with the given panorama keys: the
+// map (latlong, float).
+EnvMap buildPitchPhoto(int w, int h, double vfov, const std::string& panorama) {
+  const fs::path dir = test::scratchDir("build");
+  std::vector<float> rgb(std::size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c)
+        rgb[(std::size_t(y) * w + x) * 3 + c] = float(100.0 + vfov * (0.5 - (y + 0.5) / h));
+  test::writePixels((dir / "photo.exr").string(), w, h, rgb);
+  test::writeText(dir / "tour.yaml",
+                  "occ_tour: 1\nnodes:\n  - id: p\n    panorama: {image: "
+                  "photo.exr" +
+                      panorama +
+                      "}\n    convert: {layout: latlong, "
+                      "pixel_type: float}\n");
+  const Tour t = load(dir / "tour.yaml");
+  buildNodeMap(t.nodes[0]);
+  return readMap(t.nodes[0].map);
 }
 
-TEST(Build, TheHorizonCorrectionIsPannellums) {
-  const int w = 512;
-  EnvMap photo = EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, w, 0));
-  for (int j = 0; j < photo.height(); ++j)
-    for (int i = 0; i < w; ++i) {
-      const Vec3d d = photo.layout.texelDirection(i, j);
-      float* t = photo.texel(i, j);
-      t[0] = float(d.x), t[1] = float(d.y), t[2] = float(d.z);
-    }
-  for (const auto& [hp, hr] : {std::pair{10.0, 0.0}, std::pair{0.0, -7.0}, std::pair{4.0, 12.0}}) {
-    const EnvMap level = levelPanorama(photo, hp, hr, 0.0);
-    double worst = 0.0;
-    for (double yaw : {-150.0, -60.0, 0.0, 35.0, 120.0})
-      for (double pitch : {-60.0, -10.0, 0.0, 25.0, 70.0}) {
-        // Where the levelled map looks, the photo's direction Pannellum looks up.
-        const Vec3d want =
-            pannellumCorrected(degToRad(pitch), degToRad(yaw), degToRad(hp), degToRad(hr));
-        const Vec2d px = level.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
-        const float* t = level.texel(int(px.x), int(px.y));
-        worst = std::max(worst, glm::length(Vec3d(t[0], t[1], t[2]) - want));
-      }
-    EXPECT_LT(worst, 0.02) << hp << " " << hr;  // a texel is 0.012 rad
-  }
-  // The sign, in words: with horizonPitch 10 the levelled forward shows what the photo has
-  // 10 degrees below its centre.
-  const EnvMap level = levelPanorama(photo, 10.0, 0.0, 0.0);
-  const Vec2d px = level.layout.toPixel(kForward);
-  EXPECT_NEAR(level.texel(int(px.x), int(px.y))[1], -std::sin(degToRad(10.0)), 0.01);
+// The red value of map m in the direction (yaw, pitch), degrees.
+float valueAt(const EnvMap& m, double yaw, double pitch) {
+  const Vec2d px = m.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
+  return m.texel(int(px.x), int(px.y))[0];
+}
+
+TEST(Build, TheHorizonCorrectionIsAppliedInTheConversion) {
+  const EnvMap m = buildPitchPhoto(256, 128, 180, ", horizon: {pitch: 10, roll: 0}");
+  auto at = [&](double yaw, double pitch) { return valueAt(m, yaw, pitch); };
+  // Pitched up 10 degrees: the levelled forward is what the photo has 10 degrees below its
+  // centre, the levelled back what it has 10 above its back (horizonRotation; its Pannellum
+  // check is tests/geometry).
+  EXPECT_NEAR(at(0, 0), 90.0, 1.0);
+  EXPECT_NEAR(at(180, 0), 110.0, 1.0);
+  EXPECT_NEAR(at(90, 0), 100.0, 1.0);
+  EXPECT_DOUBLE_EQ(m.meta.horizonPitchDeg, 10.0);
 }
 
 TEST(Build, APartialPhotoIsPlacedAtItsVerticalOffset) {
-  const fs::path dir = test::scratchDir("build");
-  // 90 x 45 degrees, 128 x 64 pixels, centred 20 degrees above the horizon: value = the
-  // pixel's pitch above the photo's own centre, in degrees, plus 100.
-  std::vector<float> rgb(128 * 64 * 3);
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 128; ++x)
-      for (int c = 0; c < 3; ++c)
-        rgb[(y * 128 + x) * 3 + c] = float(100.0 + 45.0 * (0.5 - (y + 0.5) / 64.0));
-  test::writePixels((dir / "part.exr").string(), 128, 64, rgb);
-  test::writeText(dir / "tour.yaml", R"(occ_tour: 1
-nodes:
-  - id: p
-    panorama: {image: part.exr, hfov: 90, vfov: 45, v_offset: 20}
-    convert: {layout: latlong, pixel_type: float}
-)");
-  const Tour t = load(dir / "tour.yaml");
-  buildNodeMap(t.nodes[0]);
-  const EnvMap m = readMap(t.nodes[0].map);
-  auto at = [&](double yaw, double pitch) {
-    const Vec2d px = m.layout.toPixel(viewDirection(degToRad(yaw), degToRad(pitch)));
-    return m.texel(int(px.x), int(px.y))[0];
-  };
+  // 90 x 45 degrees, 128 x 64 pixels, centred 20 degrees above the horizon.
+  const EnvMap m = buildPitchPhoto(128, 64, 45, ", hfov: 90, vfov: 45, v_offset: 20");
+  auto at = [&](double yaw, double pitch) { return valueAt(m, yaw, pitch); };
   EXPECT_NEAR(at(0, 20), 100.0, 0.6);   // the photo's centre
   EXPECT_NEAR(at(10, 35), 115.0, 0.6);  // 15 degrees above it
   EXPECT_NEAR(at(-30, 0), 80.0, 0.6);   // 20 below it
