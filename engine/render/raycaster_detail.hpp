@@ -4,8 +4,11 @@
 
 #include "engine/render/raycaster.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <numeric>
 
 namespace occ::detail {
 
@@ -20,6 +23,34 @@ void mapDirections(const Layout& layout, bool fastMath, bool simd, const float* 
 
 // True when this build's hot loop uses SIMD wider than SSE (e.g. AVX2); its lane count.
 int simdLanes();
+
+// Sub-pixel offsets of the supersampling patterns, in [0, 1)^2 (the hot loop's, and the GPU
+// renderer's in src/viewer). 4 samples: the rotated grid (RGSS); otherwise a rank-1 lattice
+// (k + 1/2) / n, frac(k m / n + 1/(2n)) with m coprime to n near n / golden ratio: every row and
+// column of the n x n grid holds exactly one sample, like the rotated grid, and the pattern is not
+// aligned with the axes. n is clamped to [1, kMaxSupersamples]; returns it.
+inline constexpr int kMaxSupersamples = 64;
+inline int supersampleOffsets(int n, float ox[], float oy[]) {
+  n = std::clamp(n, 1, kMaxSupersamples);
+  if (n == 1) {
+    ox[0] = oy[0] = 0.5f;
+    return 1;
+  }
+  if (n == 4) {
+    const float rx[4] = {0.375f, 0.875f, 0.125f, 0.625f}, ry[4] = {0.125f, 0.375f, 0.625f, 0.875f};
+    for (int k = 0; k < 4; ++k) ox[k] = rx[k], oy[k] = ry[k];
+    return 4;
+  }
+  const double target = n / 1.6180339887498949;
+  int m = 1;
+  for (int c = 1; c < n; ++c)
+    if (std::gcd(c, n) == 1 && std::abs(c - target) < std::abs(m - target)) m = c;
+  for (int k = 0; k < n; ++k) {
+    ox[k] = float((k + 0.5) / n);
+    oy[k] = float(((std::int64_t(k) * m) % n + 0.5) / n);
+  }
+  return n;
+}
 
 // ---- What the hot loop reads: one description for flat and streamed maps ------------------
 

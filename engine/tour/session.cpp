@@ -383,18 +383,9 @@ void Session::prefetchArrivals(const RenderOptions& ro) {
   if (all) probed_ = target_.node;
 }
 
-SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
-  SessionRenderInfo info;
-  TileCache& tiles = cache_.tiles();
-  const TileCache::Stats before = tiles.stats();
-  const int w = options_.width, h = options_.height;
-  const std::size_t n = std::size_t(w) * h * 3;
+std::vector<Session::DrawnLayer> Session::drawnLayers(SessionRenderInfo& info) {
   const auto ls = layers();
-  struct Drawn {
-    std::shared_ptr<const StreamedMap> map;
-    const SessionLayer* layer;
-  };
-  std::vector<Drawn> drawn;
+  std::vector<DrawnLayer> drawn;
   double total = 0.0;
   for (const auto& l : ls) {
     if (!(l.weight > 0.0)) continue;
@@ -412,18 +403,30 @@ SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
       continue;
     }
     if (isTarget) info.drewTarget = true;
-    drawn.push_back({std::move(map), &l});
+    drawn.push_back({std::move(map), l, 1.0f, isTarget});
     total += l.weight;
   }
+  // Cross-fade in linear HDR with each node's exposure, weights renormalised over the layers
+  // actually drawn (a failed map drops out instead of fading to black).
+  for (DrawnLayer& d : drawn)
+    d.scale = float(d.layer.weight / total * std::exp2(tour_->nodes[d.layer.node].exposure));
+  return drawn;
+}
+
+SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
+  SessionRenderInfo info;
+  TileCache& tiles = cache_.tiles();
+  const TileCache::Stats before = tiles.stats();
+  const int w = options_.width, h = options_.height;
+  const std::size_t n = std::size_t(w) * h * 3;
+  std::vector<DrawnLayer> drawn = drawnLayers(info);
   out.width = w;
   out.height = h;
   if (drawn.empty()) out.rgb.assign(n, 0.0f);
-  // Cross-fade in linear HDR with each node's exposure, weights renormalised over the layers
-  // actually drawn (a failed map drops out instead of fading to black).
   for (size_t k = 0; k < drawn.size(); ++k) {
-    const SessionLayer& l = *drawn[k].layer;
+    const SessionLayer& l = drawn[k].layer;
     const StreamedMap& map = *drawn[k].map;
-    const float scale = float(l.weight / total * std::exp2(tour_->nodes[l.node].exposure));
+    const float scale = drawn[k].scale;
     Frame& f = k == 0 ? out : scratch_;
     f.width = w, f.height = h;
     TileUse& u = use(k);
@@ -434,7 +437,7 @@ SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
       renderFrameStreaming(map, l.camera, ro, f, u);
       info.tilesMissing += int(u.missed().size());
     }
-    if (l.node == target_.node && &l == &ls.back()) info.targetSharp = u.missed().empty();
+    if (l.node == target_.node && drawn[k].target) info.targetSharp = u.missed().empty();
     if (k == 0) {
       if (scale != 1.0f)
         for (auto& v : out.rgb) v *= scale;

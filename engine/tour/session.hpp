@@ -136,6 +136,17 @@ class Session {
   // layer whose map failed is left out (the others renormalised); with none left the frame is
   // black and status() says why.
   SessionRenderInfo render(const RenderOptions& renderOptions, Frame& out);
+  // The layers render() draws, for it and for renderers of their own (the window's GPU path):
+  // those whose map is in memory (waiting for the current node's when waitForTarget), each with
+  // its scale, its weight renormalised over them times 2^(its node's exposure). Sets info's
+  // waitedForLoad, mapMissing and drewTarget as render() reports them.
+  struct DrawnLayer {
+    std::shared_ptr<const StreamedMap> map;
+    SessionLayer layer;
+    float scale = 1.0f;
+    bool target = false;  // the current node's layer (the last)
+  };
+  std::vector<DrawnLayer> drawnLayers(SessionRenderInfo& info);
 
  private:
   struct View {

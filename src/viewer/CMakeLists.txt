@@ -20,7 +20,7 @@ target_link_libraries(occ_viewer_input PUBLIC occ_tour occ_author PRIVATE occ_io
 # Debian's libimgui.a has the GLFW and OpenGL 3 backends compiled in (headers under backends/).
 add_library(occ_viewer STATIC window.cpp gl_frame.cpp hud.cpp edit_hud.cpp rest_job.cpp bench.cpp
             bench_transition.cpp gpu_gl.cpp gpu_display.cpp gpu_renderer.cpp gpu_occ_shader.cpp
-            gpu_frame.cpp)
+            gpu_frame.cpp gpu_atlas.cpp)
 target_link_libraries(occ_viewer PUBLIC occ_viewer_input occ_play
                       PRIVATE occ_io glfw OpenGL::GL PkgConfig::IMGUI TBB::tbb ${CMAKE_DL_LIBS})
 

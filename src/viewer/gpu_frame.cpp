@@ -19,7 +19,7 @@ void Viewer::initRenderer() {
     return;
   }
   try {
-    gpu_ = std::make_unique<GpuRenderer>(opt_.gpuMemoryBytes);
+    gpu_ = std::make_unique<GpuRenderer>(opt_.gpuMemoryBytes, tiles_.tileSize());
     rendererNote_ = "gpu renderer (" + gl + ")";
   } catch (const GpuError& e) {
     dropGpu(e.what());
@@ -33,37 +33,34 @@ void Viewer::dropGpu(const std::string& why) {
   std::cerr << "occ view: GPU renderer off (" << why << "): using the CPU ray caster\n";
 }
 
-// The layers Session::render would draw (the same maps, waits and weights, renormalised over the
-// layers whose map is in memory), drawn by the GPU. An empty frame (no map in memory) is the CPU's
-// black frame.
-bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing) {
-  const auto ls = session_.layers();
+// The layers Session::render would draw (Session::drawnLayers: the same maps, waits and weights),
+// drawn by the GPU; then, as after a CPU frame, the tile cache's loaded tiles published and its
+// frame ended. An empty frame (no map in memory) is the CPU's black frame.
+bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp) {
+  SessionRenderInfo info;
+  const auto drawn = session_.drawnLayers(info);
+  mapMissing = info.mapMissing;
+  if (drawn.empty()) return false;
   std::vector<GpuLayer> layers;
-  std::vector<double> weights;
-  double total = 0.0;
-  for (const SessionLayer& l : ls) {
-    if (!(l.weight > 0.0)) continue;
-    const bool isTarget = &l == &ls.back();
-    auto map =
-        isTarget && session_.options().waitForTarget ? cache_.wait(l.node) : cache_.get(l.node);
-    if (!map) {
-      mapMissing = true;
-      continue;
-    }
-    layers.push_back({std::move(map), l.camera, 1.0f});
-    weights.push_back(l.weight * std::exp2(tour_->nodes[std::size_t(l.node)].exposure));
-    total += l.weight;
-  }
-  if (layers.empty()) return false;
-  for (std::size_t k = 0; k < layers.size(); ++k) layers[k].scale = float(weights[k] / total);
+  for (const auto& d : drawn) layers.push_back({d.map, d.layer.camera, d.scale});
+  const SessionOptions& so = session_.options();
   try {
-    gpu_->render(layers, plan.options, session_.options().width, session_.options().height);
+    gpu_->render(layers, plan.options, so.width, so.height, so.waitForTiles);
     glFinish();  // the cast's time is the GPU's, not the submission's
-    return true;
   } catch (const GpuError& e) {
     dropGpu(e.what());
     return false;
   }
+  if (!so.waitForTiles) info.tilesRead = tiles_.publish(so.publishPerFrame, so.publishInOrder);
+  for (const std::string& e : tiles_.takeErrors()) std::cerr << "occ view: " << e << "\n";
+  tiles_.endFrame();
+  info.layersRendered = int(layers.size());
+  info.tilesMissing = gpu_->missing();
+  sharp = info.sharp = info.tilesMissing == 0 && !info.mapMissing;
+  // The atlas does not say which layer missed: the current node's is sharp when all are.
+  info.targetSharp = info.drewTarget && info.tilesMissing == 0;
+  lastInfo_ = info;
+  return true;
 }
 
 // Bottom left, above everything: which renderer draws the panorama.

@@ -2,23 +2,31 @@
 // GLSL, one fragment a pixel. Each function is the transcription of its CPU counterpart, in float
 // as the CPU's hot loop runs: the layouts' toPixel (engine/render/simd_mapping.hpp, exact math),
 // the taps' coordinates and the modes' combination (engine/render/sampling.hpp: tapCoords,
-// combine), supersampling and pixel duplication (engine/render/raycaster.cpp: renderBand). Texels
-// are read with texelFetch, never filtered by the GPU, so every mode is the CPU's arithmetic.
+// combine), supersampling and pixel duplication (engine/render/raycaster.cpp: renderBand), the
+// fall back of a ray whose tile is not resident to the finest coarser level that is (slowSample).
+// Texels are read from the tile atlas (gpu_atlas.hpp) with texelFetch, never filtered by the GPU,
+// so every mode is the CPU's arithmetic.
 #include "src/viewer/gpu_renderer.hpp"
 
 namespace occ::viewer {
 
 // After "#version 330 core" and the variant's defines (gpu_renderer.cpp, programFor): KIND,
-// VARIANT, SAMPLING and DUP are compile-time constants, so each variant's shader is only its own
+// VARIANT, SAMPLING, DUP, BORDER and MAX_LEVELS are compile-time constants, so each variant's shader is only its own
 // mapping and mode (as the CPU's per-frame dispatch), and no renderer pays for the others.
 const char* const kOccFragment = R"(
 out vec4 color;
-uniform sampler2D level;  // the level's texels, RGBA32F, texel (i, j) at (i, j)
-uniform ivec2 size;       // the level's width and height
+uniform sampler2D atlas;  // the tiles, RGBA32F, each in a slot of its texels and BORDER around
+uniform isampler2D pages; // the map's page table: tile key k at (k % 1024, k / 1024), slot or -1
+uniform int level;        // the level the frame asks for
+uniform int levels;       // the map's levels (the last always resident)
+uniform ivec2 sizes[MAX_LEVELS];  // per level: width and height
+uniform vec4 p0[MAX_LEVELS];      // per level: the layout's constants (layoutUniforms)
+uniform float p1[MAX_LEVELS];
+uniform int first[MAX_LEVELS];    // per level: the key of its tile 0
+uniform int tilesX[MAX_LEVELS];   // per level: tiles a row
+uniform ivec4 tile;       // log2 of the tile side, the slot side, slots an atlas row
 const int kind = KIND;        // 0 cross / cross-ea, 1 clover / octahedral, 2 latlong, 3 cube
 const int variant = VARIANT;  // cross: equal-area; clover: octahedral
-uniform vec4 p0;          // the layout's constants (gpu_renderer.cpp, layoutUniforms)
-uniform float p1;
 const int sampling = SAMPLING;  // 0 point, 1 U, 2 V, 3 bilinear, 4 bicubic
 const int dup = DUP;            // pixel duplication: one key ray per 2 x 2 block
 uniform int nss;          // samples a pixel
@@ -41,7 +49,7 @@ float sinXOverX(float x) {
   return x2 < 1e-3 ? 1.0 - x2 * (1.0 / 6.0) : sin(x) / x;
 }
 
-vec2 crossPixel(vec3 d) {
+vec2 crossPixel(vec3 d, vec4 p0, float p1) {
   bool xz = abs(d.z) >= abs(d.y);
   float side = xz ? d.z : d.y, axis = xz ? d.y : d.z;
   float rr = d.x * d.x + side * side;
@@ -56,7 +64,7 @@ vec2 crossPixel(vec3 d) {
   return vec2(p0.x + theta * p0.y, (xz ? 0.0 : p0.z) + p0.x + (p0.w - h) * p1);
 }
 
-vec2 cloverPixel(vec3 d) {
+vec2 cloverPixel(vec3 d, vec4 p0) {
   bool plusX = !(d.x < 0.0);
   float xp = abs(d.x);
   bool xz = abs(d.z) >= abs(d.y);
@@ -70,7 +78,7 @@ vec2 cloverPixel(vec3 d) {
   return vec2((plusX ? 0.0 : p0.x) + p0.y + (a + kHalfPi) * p0.z, p0.y + (kHalfPi - b) * p0.z);
 }
 
-vec2 latlongPixel(vec3 d) {
+vec2 latlongPixel(vec3 d, vec4 p0) {
   float lambda = atan2(d.x, -d.z);  // 0 at the poles, as the CPU's SIMD path
   float phi = atan2(d.y, sqrt(d.x * d.x + d.z * d.z));
   // p0 = (G, W, H)
@@ -78,7 +86,7 @@ vec2 latlongPixel(vec3 d) {
               p0.x + (0.5 - phi * (1.0 / kPi)) * p0.z);
 }
 
-vec2 cubePixel(vec3 d) {
+vec2 cubePixel(vec3 d, vec4 p0) {
   float ax = abs(d.x), ay = abs(d.y), az = abs(d.z);
   bool xMajor = ax >= ay && ax >= az, yMajor = !xMajor && ay >= az;
   float face = xMajor ? (d.x >= 0.0 ? 0.0 : 1.0)
@@ -91,11 +99,11 @@ vec2 cubePixel(vec3 d) {
   return vec2(face * p0.x + p0.y + (sc * inv + 1.0) * p0.z, p0.y + (tc * inv + 1.0) * p0.z);
 }
 
-vec2 toPixel(vec3 d) {
-  if (kind == 0) return crossPixel(d);
-  if (kind == 1) return cloverPixel(d);
-  if (kind == 2) return latlongPixel(d);
-  return cubePixel(d);
+vec2 toPixel(vec3 d, int l) {
+  if (kind == 0) return crossPixel(d, p0[l], p1[l]);
+  if (kind == 1) return cloverPixel(d, p0[l]);
+  if (kind == 2) return latlongPixel(d, p0[l]);
+  return cubePixel(d, p0[l]);
 }
 
 // NaN-safe clamp (a NaN lands on the lower bound), as sampling.hpp's clampf.
@@ -103,14 +111,17 @@ float clampf(float x, float lo, float hi) {
   x = x > lo ? x : lo;
   return x < hi ? x : hi;
 }
-vec3 tap(int i, int j) { return texelFetch(level, ivec2(i, j), 0).rgb; }
+ivec2 origin;  // atlas texel of the sampled level's texel (0, 0), through the sampled tile's slot
+vec3 tap(int i, int j) { return texelFetch(atlas, origin + ivec2(i, j), 0).rgb; }
 void catmullRom(float t, out vec4 w) {
   float t2 = t * t, t3 = t2 * t;
   w = 0.5 * vec4(-t3 + 2.0 * t2 - t, 3.0 * t3 - 5.0 * t2 + 2.0, -3.0 * t3 + 4.0 * t2 + t, t3 - t2);
 }
 
-// tapCoords and combine of sampling.hpp.
-vec3 sampleAt(vec2 p) {
+// tapCoords and combine of sampling.hpp at level l; false when the footprint's tile is not in the
+// atlas (its border holds the neighbours' texels: a footprint lies in its first tap's slot).
+bool sampleAt(vec2 p, int l, out vec3 c) {
+  ivec2 size = sizes[l];
   bool linX = sampling == 1 || sampling >= 3, linY = sampling == 2 || sampling >= 3;
   int lo = sampling == 4 ? 1 : 0;
   int hiX = sampling == 4 ? 2 : linX ? 1 : 0, hiY = sampling == 4 ? 2 : linY ? 1 : 0;
@@ -120,13 +131,28 @@ vec3 sampleAt(vec2 p) {
   float fx = 0.0, fy = 0.0;
   if (linX) i = min(i, size.x - 1 - hiX), fx = x - float(i);
   if (linY) j = min(j, size.y - 1 - hiY), fy = y - float(j);
-  if (sampling == 0) return tap(i, j);
-  if (sampling == 1) return tap(i, j) * (1.0 - fx) + tap(i + 1, j) * fx;
-  if (sampling == 2) return tap(i, j) * (1.0 - fy) + tap(i, j + 1) * fy;
+  int tx = i >> tile.x, ty = j >> tile.x, key = first[l] + ty * tilesX[l] + tx;
+  int slot = texelFetch(pages, ivec2(key & 1023, key >> 10), 0).r;
+  if (slot < 0) return false;
+  origin = ivec2((slot % tile.z) * tile.y + BORDER - (tx << tile.x),
+                 (slot / tile.z) * tile.y + BORDER - (ty << tile.x));
+  if (sampling == 0) {
+    c = tap(i, j);
+    return true;
+  }
+  if (sampling == 1) {
+    c = tap(i, j) * (1.0 - fx) + tap(i + 1, j) * fx;
+    return true;
+  }
+  if (sampling == 2) {
+    c = tap(i, j) * (1.0 - fy) + tap(i, j + 1) * fy;
+    return true;
+  }
   if (sampling == 3) {
-    vec3 a = tap(i, j), b = tap(i + 1, j), c = tap(i, j + 1), d = tap(i + 1, j + 1);
-    vec3 top = a + fx * (b - a), bot = c + fx * (d - c);
-    return top + fy * (bot - top);
+    vec3 a = tap(i, j), b = tap(i + 1, j), e = tap(i, j + 1), d = tap(i + 1, j + 1);
+    vec3 top = a + fx * (b - a), bot = e + fx * (d - e);
+    c = top + fy * (bot - top);
+    return true;
   }
   vec4 wx, wy;
   catmullRom(fx, wx);
@@ -137,7 +163,16 @@ vec3 sampleAt(vec2 p) {
                tap(i + 1, j - 1 + b) * wx.z + tap(i + 2, j - 1 + b) * wx.w;
     acc += row * wy[b];
   }
-  return max(acc, vec3(0.0));
+  c = max(acc, vec3(0.0));
+  return true;
+}
+
+// A ray at the frame's level, or at the finest coarser level whose tile is in the atlas.
+vec3 sampleRay(vec3 d) {
+  vec3 c = vec3(0.0);
+  for (int l = level; l < levels; ++l)
+    if (sampleAt(toPixel(d, l), l, c)) return c;
+  return c;  // not reached: the coarsest level is in the atlas
 }
 
 void main() {
@@ -150,7 +185,7 @@ void main() {
     float px = float(x) + step * offsets[s].x, py = float(y) + step * offsets[s].y;
     float a = px * view.x - view.y, b = view.w - py * view.z;
     vec3 d = (fwd + up * b) + rgt * a;
-    acc += sampleAt(toPixel(d));
+    acc += sampleRay(d);
   }
   if (nss > 1) acc *= 1.0 / float(nss);
   color = vec4(acc * scale, 1.0);

@@ -6,13 +6,16 @@
 // them. The target is a linear RGBA32F texture, first row the top of the picture, shown by
 // GpuDisplay like a CPU frame. Fast math is the CPU's approximation: the GPU always maps exactly.
 //
-// A level is uploaded on its first use, whole, as one texture, read tile by tile from the map's
-// TileSource (not through the tile cache: the GPU holds its own copy within `budgetBytes`); a level larger than the GPU's
-// largest texture (a 16K cross on many GPUs) or a failed allocation throws GpuError, and the
-// window casts on the CPU instead. The textures of a map go when the node cache drops it, and
-// the least recently drawn go first when the textures would pass `budgetBytes`.
+// The map's texels come from the process's tile cache through a tile atlas and a page table per
+// map (gpu_atlas.hpp: virtual texturing within `budgetBytes`): the shader samples a ray at the
+// frame's level where its tile is in the atlas and otherwise at the finest coarser level that is,
+// as the CPU's streamed frames do, so any map, a 16K cross among them, draws on the GPU.
+//
+// Test hook: the environment variable OCC_GPU_FAULT=shader makes every OCC shader fail to
+// compile, OCC_GPU_FAULT=texture the atlas's allocation fail (docs/viewer.md).
 #pragma once
 
+#include "src/viewer/gpu_atlas.hpp"
 #include "src/viewer/gpu_gl.hpp"
 
 #include "engine/maps/tile_cache.hpp"
@@ -35,48 +38,46 @@ struct GpuLayer {
 
 class GpuRenderer {
  public:
-  // Throws GpuError when the shader (its cross bilinear variant, compiled here) does not compile.
-  explicit GpuRenderer(std::int64_t budgetBytes);
+  // budgetBytes: the atlas's memory at most; tileSize: the tile cache's. Throws GpuError when the
+  // shader (its cross bilinear variant, compiled here) does not compile or the atlas cannot be
+  // allocated.
+  GpuRenderer(std::int64_t budgetBytes, int tileSize);
   ~GpuRenderer();
   GpuRenderer(const GpuRenderer&) = delete;
   GpuRenderer& operator=(const GpuRenderer&) = delete;
 
-  // The layers' sum at `options` into the target, resized to width x height. Throws GpuError
-  // when a level cannot be held as a texture. Leaves the default framebuffer bound.
+  // The layers' sum at `options` into the target, resized to width x height. waitForTiles: load
+  // every tile the view needs from the cache first (the commands' deterministic frames);
+  // otherwise never wait (request what is missing, upload a bounded number of tiles, draw the
+  // rest coarser). Throws GpuError when a texture cannot be allocated, a map's coarsest levels do
+  // not fit the atlas or (waiting) a tile cannot be loaded. Leaves the default framebuffer bound.
+  // The caller publishes the cache's loaded tiles and ends its frame, as after a CPU frame.
   void render(const std::vector<GpuLayer>& layers, const RenderOptions& options, int width,
-              int height);
+              int height, bool waitForTiles);
   GLuint texture() const { return target_; }
   // The target read back as a Frame (linear RGB, top row first).
   void readLinear(Frame& out) const;
-  std::int64_t textureBytes() const { return bytes_; }
+  // The last frame's tiles that were not in the atlas (drawn coarser): 0 when it is sharp.
+  int missing() const { return atlas_->missing(); }
+  const GpuAtlas& atlas() const { return *atlas_; }
+  // The map textures: the atlas and the page tables.
+  std::int64_t textureBytes() const { return atlas_->atlasBytes() + atlas_->pageTableBytes(); }
 
  private:
-  struct MapTextures {
-    std::weak_ptr<const StreamedMap> map;
-    const StreamedMap* key = nullptr;
-    std::vector<GLuint> level;  // 0: not uploaded yet
-    std::vector<std::int64_t> levelBytes;
-    long lastUse = 0;
-  };
-  GLuint levelTexture(const std::shared_ptr<const StreamedMap>& map, int level);
-  void release(MapTextures& m);
-  void evict(std::int64_t incoming, const StreamedMap* keep);
-
   // The shader of a variant (layout mapping x sampling x duplication), compiled on first use.
   struct Program {
     int key = -1;
     GLuint id = 0;
-    GLint level, size, p0, p1, nss, offsets, fwd, rgt, up, view, scale;
+    GLint atlas, pages, level, levels, size, p0, p1, first, tilesX, tile, nss, offsets, fwd, rgt,
+        up, view, scale;
   };
   const Program& programFor(int kind, int variant, Sampling s, bool dup);
   std::vector<Program> programs_;
+  bool faultShader_ = false;
 
+  std::unique_ptr<GpuAtlas> atlas_;
   GLuint vao_ = 0, fbo_ = 0, target_ = 0;
   int w_ = 0, h_ = 0;
-  std::int64_t budget_ = 0, bytes_ = 0;
-  long frame_ = 0;
-  GLint maxTexture_ = 0;
-  std::vector<MapTextures> maps_;
 };
 
 }  // namespace occ::viewer

@@ -89,7 +89,8 @@ class Viewer {
   // The renderers (gpu_frame.cpp): the tone-mapping display pass for both, the GPU renderer
   // when it is in use, the one line the HUD shows about them.
   void initRenderer();
-  bool castGpu(const FramePlan& plan, bool& mapMissing);  // false: cast on the CPU instead
+  // false: cast on the CPU instead; sharp: every tile at its level was in the atlas.
+  bool castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp);
   void dropGpu(const std::string& why);
   void drawRendererNote();
   std::unique_ptr<GpuDisplay> display_;

@@ -268,7 +268,7 @@ void Viewer::frame(double dt) {
   if (plan.render && !inBackground) {
     const double t0 = now();
     bool mapMissing = false, sharp = true;
-    shownGpu_ = gpu_ && castGpu(plan, mapMissing);
+    shownGpu_ = gpu_ && castGpu(plan, mapMissing, sharp);
     if (!shownGpu_) {
       const SessionRenderInfo info = lastInfo_ = session_.render(plan.options, frame_);
       mapMissing = info.mapMissing;

@@ -8,14 +8,17 @@
 #include "src/viewer/gpu_renderer.hpp"
 
 #include "engine/maps/tile_source.hpp"
+#include "engine/render/streamed_render.hpp"
 #include "engine/render/tonemap.hpp"
 #include "tests/render/render_test_util.hpp"
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <thread>
 
 namespace occ::viewer {
 namespace {
@@ -195,7 +198,7 @@ void expectSame(GpuRenderer& gpu, GpuDisplay& display, const std::vector<GpuLaye
     if (k == 0) cpu = one, cpu.rgb.assign(one.rgb.size(), 0.0f);
     for (std::size_t i = 0; i < one.rgb.size(); ++i) cpu.rgb[i] += layers[k].scale * one.rgb[i];
   }
-  gpu.render(layers, o, kW, kH);
+  gpu.render(layers, o, kW, kH, true);
   Frame g;
   gpu.readLinear(g);
   ASSERT_EQ(g.rgb.size(), cpu.rgb.size());
@@ -208,7 +211,7 @@ void expectSame(GpuRenderer& gpu, GpuDisplay& display, const std::vector<GpuLaye
 }
 
 TEST_F(Gl, TheGpuRendererDrawsTheCasterFrameForEveryLayoutModeAndView) {
-  GpuRenderer gpu(std::int64_t(1) << 30);
+  GpuRenderer gpu(std::int64_t(256) << 20, testTiles().tileSize());
   GpuDisplay display;
   for (LayoutKind k : kAllLayouts)
     for (Sampling s :
@@ -222,7 +225,7 @@ TEST_F(Gl, TheGpuRendererDrawsTheCasterFrameForEveryLayoutModeAndView) {
 }
 
 TEST_F(Gl, TheGpuRendererMatchesWithSupersamplingDuplicationPresetsAndBlends) {
-  GpuRenderer gpu(std::int64_t(1) << 30);
+  GpuRenderer gpu(std::int64_t(256) << 20, testTiles().tileSize());
   GpuDisplay display;
   for (LayoutKind k : kAllLayouts) {
     for (const char* preset : {"fast", "balanced", "accurate"}) {
@@ -251,28 +254,98 @@ TEST_F(Gl, TheGpuRendererPicksTheCastersMipLevel) {
   RenderOptions o;
   ASSERT_GT(mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH), 0);
   ASSERT_EQ(mipLevelFor(*map, {0, 0, 179}, o, kW, kH), mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH));
-  GpuRenderer gpu(std::int64_t(1) << 30);
+  GpuRenderer gpu(std::int64_t(256) << 20, testTiles().tileSize());
   GpuDisplay display;
   expectSame(gpu, display, {{map, {0, 0, 179}, 1.0f}}, o, "mip");
   o.mipmap = false;
   expectSame(gpu, display, {{map, {0, 0, 179}, 1.0f}}, o, "no mip");
 }
 
-TEST_F(Gl, ALevelBeyondTheBudgetOrTheLargestTextureIsAGpuError) {
+TEST_F(Gl, CoarsestLevelsBeyondTheBudgetAreAGpuError) {
   const auto& map = mapOf(LayoutKind::Cross);
-  GpuRenderer small(1 << 20);  // 1 MiB: level 0 cannot fit
-  ASSERT_GT(map->levels()[0].layout.texelCount() * 16, 1 << 20);
+  const int T = testTiles().tileSize();
+  // Less than one slot of T + 2 * border texels a side.
+  EXPECT_THROW(GpuRenderer(std::int64_t(T) * T * 16, T), GpuError);
+  GpuRenderer small(1 << 20, T);  // 1 MiB: 14 slots of 68 x 68, fewer than the resident tiles
+  ASSERT_LT(small.atlas().slotCount(), int(map->tileCount() - map->firstTile(map->residentLevel())));
+  EXPECT_LE(small.atlas().atlasBytes(), 1 << 20);
   RenderOptions o;
-  o.mipmap = false;
   try {
-    small.render({{map, {0, 0, 90}, 1.0f}}, o, kW, kH);
+    small.render({{map, {0, 0, 90}, 1.0f}}, o, kW, kH, true);
     FAIL() << "no GpuError";
   } catch (const GpuError& e) {
-    EXPECT_NE(std::string(e.what()).find("budget"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("budget of 1 MiB"), std::string::npos) << e.what();
   }
-  GLint maxSize = 0;
-  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
-  EXPECT_GE(maxSize, 1024);
+}
+
+// A map whose streamed levels are larger than the atlas: each view first draws coarser (from the
+// always-resident levels, the CPU's streamed frame to 45 dB, never black), then, frame by frame
+// as its tiles load and upload, the caster's sharp frame; views in turn evict the older ones'
+// tiles, and the atlas stays within its budget.
+TEST_F(Gl, AMapLargerThanTheAtlasStreamsThroughIt) {
+  EnvMap env = testing::analyticMap(LayoutKind::Cross, kTwoPi / 2048, detail);
+  TileCache cache(std::int64_t(128) << 20);
+  const auto flatMap = RenderMap::prepare(env);
+  const auto map = cache.open(memoryTileSource(env, cache.tileSize()));
+  ASSERT_GE(map->residentLevel(), 2);
+  std::int64_t streamedBytes = 0;
+  for (int l = 0; l < map->residentLevel(); ++l)
+    streamedBytes += map->levels()[std::size_t(l)].layout.texelCount() * 16;
+  const std::int64_t budget = std::int64_t(8) << 20;
+  ASSERT_GT(streamedBytes, 4 * budget);
+  GpuRenderer gpu(budget, cache.tileSize());
+  EXPECT_LE(gpu.atlas().atlasBytes(), budget);
+  GpuDisplay display;
+  RenderOptions o;
+  o.sampling = Sampling::Bicubic;
+  int evictedViews = 0;
+  const int yaws[] = {0, 40, 80, 120, 160, 200, 240, 280};
+  for (int k = 0; k < int(std::size(yaws)); ++k) {
+    const Camera cam{double(yaws[k]), 10.0 * (k % 3) - 10.0, 20};
+    ASSERT_EQ(mipLevelFor(*map, cam, o, kW, kH), 0);
+    Frame cpu, g;
+    renderFrame(*flatMap, cam, o, kW, kH, cpu);
+    gpu.render({{map, cam, 1.0f}}, o, kW, kH, false);
+    gpu.readLinear(g);
+    EXPECT_GT(gpu.missing(), 0) << "view " << k;
+    double mean = 0;
+    for (float v : g.rgb) mean += v;
+    EXPECT_GT(mean / double(g.rgb.size()), 0.2) << "view " << k << " drew black";
+    if (k == 0) {
+      // Nothing but the resident levels anywhere yet: the CPU's streamed frame, coarser alike.
+      Frame streamed;
+      streamed.width = kW, streamed.height = kH;
+      TileUse use;
+      renderFrameStreaming(*map, cam, o, streamed, use);
+      EXPECT_FALSE(use.missed().empty());
+      EXPECT_GE(psnr(g, streamed), 45.0);
+      EXPECT_LT(psnr(g, cpu), psnr(g, streamed) - 3.0);
+    }
+    int frames = 1;
+    const int residentBefore = gpu.atlas().residentSlots();
+    while (gpu.missing() > 0 && frames < 400) {
+      cache.publish();
+      cache.endFrame();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      gpu.render({{map, cam, 1.0f}}, o, kW, kH, false);
+      EXPECT_LE(gpu.atlas().uploaded(), GpuAtlas::kUploadsPerFrame);
+      EXPECT_LE(gpu.atlas().residentSlots(), gpu.atlas().slotCount());
+      ++frames;
+    }
+    cache.publish();
+    cache.endFrame();
+    ASSERT_EQ(gpu.missing(), 0) << "view " << k << " after " << frames << " frames";
+    gpu.readLinear(g);
+    EXPECT_GE(psnr(g, cpu), 45.0) << "view " << k;
+    display.upload(cpu);
+    EXPECT_GE(psnr8(displayed(display, gpu.texture(), kW, kH, 0.0, kDefaultToneMap),
+                    displayed(display, display.texture(), kW, kH, 0.0, kDefaultToneMap)),
+              40.0)
+        << "view " << k;
+    if (residentBefore == gpu.atlas().slotCount()) ++evictedViews;
+    EXPECT_LE(gpu.atlas().atlasBytes(), budget);
+  }
+  EXPECT_GE(evictedViews, 2);  // the later views drew in an atlas already full
 }
 
 }  // namespace
