@@ -85,9 +85,9 @@ void GpuAtlas::beginFrame() {
   evictableBuilt_ = false;
   for (auto& m : maps_)
     if (m->map.expired()) freeMap(*m);
-  maps_.erase(std::remove_if(maps_.begin(), maps_.end(),
-                             [](const auto& m) { return m->map.expired(); }),
-              maps_.end());
+  maps_.erase(
+      std::remove_if(maps_.begin(), maps_.end(), [](const auto& m) { return m->map.expired(); }),
+      maps_.end());
 }
 
 // A free slot, else the least recently drawn one no frame in progress draws (its tile leaves its
@@ -200,8 +200,7 @@ void GpuAtlas::flush() {
     // The page vector is padded to whole rows (stateOf).
     glBindTexture(GL_TEXTURE_2D, m->texture);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, kPageRow, rows, GL_RED_INTEGER, GL_INT,
-                    m->page.data());
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, kPageRow, rows, GL_RED_INTEGER, GL_INT, m->page.data());
     m->dirty = false;
   }
 }
@@ -275,7 +274,7 @@ void GpuAtlas::findNeeds(MapState& m, const StreamedMap& map, const Camera& came
       const double a = xs[std::size_t(k)] * sx - e.x;
       const Vec3d d = b.forward + b.up * bb + b.right * a;
       dx_[std::size_t(k)] = float(d.x), dy_[std::size_t(k)] = float(d.y),
-                     dz_[std::size_t(k)] = float(d.z);
+      dz_[std::size_t(k)] = float(d.z);
     }
     detail::mapDirections(layout, false, true, dx_.data(), dy_.data(), dz_.data(), n, px_.data(),
                           py_.data());
@@ -334,7 +333,7 @@ GLuint GpuAtlas::prepare(const std::shared_ptr<const StreamedMap>& mapPtr, const
         const StreamedMap::Tile t = map.tile(k);
         const int tx = t.tx, ty = t.ty;
         (map.pages(t.level)[ty * map.levels()[std::size_t(t.level)].tilesX + tx] >= 0 ? touch_
-                                                                                       : request_)
+                                                                                      : request_)
             .push_back(k);
       }
   }

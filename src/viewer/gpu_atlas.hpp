@@ -29,7 +29,7 @@ class GpuAtlas {
  public:
   static constexpr int kBorder = 2;            // texels of the neighbours around a tile
   static constexpr int kUploadsPerFrame = 64;  // tiles a streaming frame uploads at most
-  static constexpr int kPageRow = 1024;        // page table texture width: key at (k % 1024, k / 1024)
+  static constexpr int kPageRow = 1024;  // page table texture width: key at (k % 1024, k / 1024)
 
   // Throws GpuError when not even one slot fits the budget or the texture cannot be allocated;
   // failAllocation: behave as a failed allocation (the OCC_GPU_FAULT=texture test hook) by asking

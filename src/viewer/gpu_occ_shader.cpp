@@ -11,8 +11,9 @@
 namespace occ::viewer {
 
 // After "#version 330 core" and the variant's defines (gpu_renderer.cpp, programFor): KIND,
-// VARIANT, SAMPLING, DUP, BORDER and MAX_LEVELS are compile-time constants, so each variant's shader is only its own
-// mapping and mode (as the CPU's per-frame dispatch), and no renderer pays for the others.
+// VARIANT, SAMPLING, DUP, BORDER and MAX_LEVELS are compile-time constants, so each variant's
+// shader is only its own mapping and mode (as the CPU's per-frame dispatch), and no renderer pays
+// for the others.
 const char* const kOccFragment = R"(
 out vec4 color;
 uniform sampler2D atlas;  // the tiles, RGBA32F, each in a slot of its texels and BORDER around

@@ -89,8 +89,8 @@ GpuRenderer::~GpuRenderer() {
   for (const Program& p : programs_) glDeleteProgram(p.id);
 }
 
-void GpuRenderer::render(const std::vector<GpuLayer>& layers, const RenderOptions& o, int w,
-                         int h, bool waitForTiles) {
+void GpuRenderer::render(const std::vector<GpuLayer>& layers, const RenderOptions& o, int w, int h,
+                         bool waitForTiles) {
   if (w != w_ || h != h_) {
     glBindTexture(GL_TEXTURE_2D, target_);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -116,8 +116,8 @@ void GpuRenderer::render(const std::vector<GpuLayer>& layers, const RenderOption
   for (const GpuLayer& l : layers) {
     const int level = mipLevelFor(*l.map, l.camera, o, w, h);
     levels.push_back(level);
-    pages.push_back(atlas_->prepare(l.map, applyLimits(l.camera, hardLimits()), level, w, h,
-                                    waitForTiles));
+    pages.push_back(
+        atlas_->prepare(l.map, applyLimits(l.camera, hardLimits()), level, w, h, waitForTiles));
   }
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   glViewport(0, 0, w, h);
@@ -164,8 +164,8 @@ void GpuRenderer::render(const std::vector<GpuLayer>& layers, const RenderOption
     glUniform1fv(p.p1, count, p1);
     glUniform1iv(p.first, count, first);
     glUniform1iv(p.tilesX, count, tilesX);
-    glUniform4i(p.tile, std::countr_zero(unsigned(l.map->cache().tileSize())),
-                atlas_->slotSide(), atlas_->columns(), 0);
+    glUniform4i(p.tile, std::countr_zero(unsigned(l.map->cache().tileSize())), atlas_->slotSide(),
+                atlas_->columns(), 0);
     glUniform1i(p.nss, nss);
     glUniform2fv(p.offsets, nss, offsets);
     glUniform3f(p.fwd, float(b.forward.x), float(b.forward.y), float(b.forward.z));

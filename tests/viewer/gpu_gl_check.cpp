@@ -253,7 +253,8 @@ TEST_F(Gl, TheGpuRendererPicksTheCastersMipLevel) {
   const auto& map = mapOf(LayoutKind::Cross);
   RenderOptions o;
   ASSERT_GT(mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH), 0);
-  ASSERT_EQ(mipLevelFor(*map, {0, 0, 179}, o, kW, kH), mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH));
+  ASSERT_EQ(mipLevelFor(*map, {0, 0, 179}, o, kW, kH),
+            mipLevelFor(flat(map), {0, 0, 179}, o, kW, kH));
   GpuRenderer gpu(std::int64_t(256) << 20, testTiles().tileSize());
   GpuDisplay display;
   expectSame(gpu, display, {{map, {0, 0, 179}, 1.0f}}, o, "mip");
@@ -267,7 +268,8 @@ TEST_F(Gl, CoarsestLevelsBeyondTheBudgetAreAGpuError) {
   // Less than one slot of T + 2 * border texels a side.
   EXPECT_THROW(GpuRenderer(std::int64_t(T) * T * 16, T), GpuError);
   GpuRenderer small(1 << 20, T);  // 1 MiB: 14 slots of 68 x 68, fewer than the resident tiles
-  ASSERT_LT(small.atlas().slotCount(), int(map->tileCount() - map->firstTile(map->residentLevel())));
+  ASSERT_LT(small.atlas().slotCount(),
+            int(map->tileCount() - map->firstTile(map->residentLevel())));
   EXPECT_LE(small.atlas().atlasBytes(), 1 << 20);
   RenderOptions o;
   try {
