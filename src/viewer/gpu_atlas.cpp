@@ -34,26 +34,55 @@ GpuAtlas::GpuAtlas(std::int64_t budgetBytes, int tileSize, bool failAllocation)
   const std::int64_t fit = budgetBytes / slotBytes;
   const int perSide = std::max(1, int(maxTexture) / side_);
   cols_ = int(std::min<std::int64_t>(perSide, fit));
-  rows_ = cols_ > 0 ? int(std::min<std::int64_t>(perSide, fit / cols_)) : 0;
-  if (cols_ < 1 || rows_ < 1)
+  maxRows_ = cols_ > 0 ? int(std::min<std::int64_t>(perSide, fit / cols_)) : 0;
+  if (cols_ < 1 || maxRows_ < 1)
     throw GpuError("a tile of " + std::to_string(side_) + " x " + std::to_string(side_) +
                    " texels does not fit the GPU memory budget of " + mib(budgetBytes));
-  slots_.resize(std::size_t(cols_) * rows_);
-  for (int s = int(slots_.size()) - 1; s >= 0; --s) free_.push_back(s);
-  const int w = failAllocation ? maxTexture + 1 : cols_ * side_, h = rows_ * side_;
+  // Rows of slots for kInitialBytes first; more as tiles arrive (grow), up to the budget.
+  rows_ = int(std::clamp<std::int64_t>(kInitialBytes / slotBytes / cols_, 1, maxRows_));
+  slots_.resize(std::size_t(cols_) * maxRows_);
+  for (int s = rows_ * cols_ - 1; s >= 0; --s) free_.push_back(s);
+  atlas_ = allocate(failAllocation ? maxTexture + 1 : cols_ * side_, rows_ * side_);
+}
+
+GLuint GpuAtlas::allocate(int w, int h) {
   clearGlErrors();
-  glGenTextures(1, &atlas_);
-  glBindTexture(GL_TEXTURE_2D, atlas_);
+  GLuint t = 0;
+  glGenTextures(1, &t);
+  glBindTexture(GL_TEXTURE_2D, t);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
   if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
-    glDeleteTextures(1, &atlas_);
-    atlas_ = 0;
+    glDeleteTextures(1, &t);
     throw GpuError("the tile atlas (" + std::to_string(w) + " x " + std::to_string(h) +
                    " RGBA32F) cannot be allocated (GL error " + std::to_string(unsigned(e)) + ")");
   }
+  return t;
+}
+
+// Twice the rows (at most maxRows_), the slots in use copied over on the GPU.
+void GpuAtlas::grow() {
+  const int rows = std::min(maxRows_, rows_ * 2);
+  const GLuint t = allocate(cols_ * side_, rows * side_);
+  GLuint fbo = 0;
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+  glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, atlas_, 0);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glBindTexture(GL_TEXTURE_2D, t);
+  glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 0, 0, cols_ * side_, rows_ * side_);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glDeleteFramebuffers(1, &fbo);
+  const GLenum e = glGetError();
+  glDeleteTextures(1, &atlas_);
+  atlas_ = t;
+  if (e != GL_NO_ERROR)
+    throw GpuError("the tile atlas cannot be copied (GL error " + std::to_string(unsigned(e)) +
+                   ")");
+  for (int s = rows * cols_ - 1; s >= rows_ * cols_; --s) free_.push_back(s);
+  rows_ = rows;
 }
 
 GpuAtlas::~GpuAtlas() {
@@ -69,7 +98,7 @@ std::int64_t GpuAtlas::pageTableBytes() const {
 }
 
 int GpuAtlas::residentSlots() const {
-  return int(slots_.size() - free_.size());
+  return slotCount() - int(free_.size());
 }
 
 void GpuAtlas::freeMap(MapState& m) {
@@ -93,6 +122,7 @@ void GpuAtlas::beginFrame() {
 // A free slot, else the least recently drawn one no frame in progress draws (its tile leaves its
 // page table); -1 when there is none.
 std::int32_t GpuAtlas::acquire() {
+  if (free_.empty() && rows_ < maxRows_) grow();
   if (!free_.empty()) {
     const std::int32_t s = free_.back();
     free_.pop_back();

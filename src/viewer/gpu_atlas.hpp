@@ -10,8 +10,9 @@
 // kUploadsPerFrame a frame; the others are requested from the cache, and the shader draws those
 // places from the finest coarser level in the atlas. A map's coarsest levels (the cache's
 // always-resident ones) are uploaded when it is first drawn and never leave. Slots go least
-// recently drawn first, never one the current frame draws. The atlas is allocated once, as large
-// as the budget allows (never more than budgetBytes); page tables are extra (4 bytes a tile).
+// recently drawn first, never one the current frame draws, once the atlas has grown (from 64 MiB,
+// doubling its rows) as far as the budget allows: never beyond budgetBytes. Page tables are extra
+// (4 bytes a tile).
 #pragma once
 
 #include "src/viewer/gpu_gl.hpp"
@@ -29,7 +30,10 @@ class GpuAtlas {
  public:
   static constexpr int kBorder = 2;            // texels of the neighbours around a tile
   static constexpr int kUploadsPerFrame = 64;  // tiles a streaming frame uploads at most
-  static constexpr int kPageRow = 1024;  // page table texture width: key at (k % 1024, k / 1024)
+  static constexpr int kPageRow = 1024;
+  static constexpr std::int64_t kInitialBytes =
+      std::int64_t(64)
+      << 20;  // the atlas at first  // page table texture width: key at (k % 1024, k / 1024)
 
   // Throws GpuError when not even one slot fits the budget or the texture cannot be allocated;
   // failAllocation: behave as a failed allocation (the OCC_GPU_FAULT=texture test hook) by asking
@@ -52,7 +56,8 @@ class GpuAtlas {
   GLuint texture() const { return atlas_; }
   int slotSide() const { return side_; }  // tileSize + 2 * kBorder
   int columns() const { return cols_; }
-  int slotCount() const { return int(slots_.size()); }
+  int slotCount() const { return rows_ * cols_; }        // now
+  int maxSlotCount() const { return maxRows_ * cols_; }  // once grown to the budget
   std::int64_t atlasBytes() const { return std::int64_t(cols_) * side_ * rows_ * side_ * 16; }
   std::int64_t pageTableBytes() const;
   // Of the frames since beginFrame: tiles their views needed that are not in the atlas.
@@ -84,6 +89,8 @@ class GpuAtlas {
   MapState& stateOf(const std::shared_ptr<const StreamedMap>& map);
   void freeMap(MapState& m);
   std::int32_t acquire();
+  GLuint allocate(int width, int height);
+  void grow();
   // Copies tile `key` of `map` with its border into staging_ and claims a slot for it; false
   // when the atlas has no slot this frame can take. Under the cache's frame lock, shared.
   bool stage(MapState& m, const StreamedMap& map, std::uint32_t key, bool permanent);
@@ -98,7 +105,7 @@ class GpuAtlas {
                  int height);
 
   std::int64_t budget_ = 0;
-  int tile_ = 0, side_ = 0, cols_ = 0, rows_ = 0;
+  int tile_ = 0, side_ = 0, cols_ = 0, rows_ = 0, maxRows_ = 0;
   GLuint atlas_ = 0;
   std::vector<Slot> slots_;
   std::vector<std::int32_t> free_;

@@ -297,6 +297,7 @@ TEST_F(Gl, AMapLargerThanTheAtlasStreamsThroughIt) {
   ASSERT_GT(streamedBytes, 4 * budget);
   GpuRenderer gpu(budget, cache.tileSize());
   EXPECT_LE(gpu.atlas().atlasBytes(), budget);
+  ASSERT_EQ(gpu.atlas().slotCount(), gpu.atlas().maxSlotCount());  // one row: it cannot grow
   GpuDisplay display;
   RenderOptions o;
   o.sampling = Sampling::Bicubic;
@@ -348,6 +349,37 @@ TEST_F(Gl, AMapLargerThanTheAtlasStreamsThroughIt) {
     EXPECT_LE(gpu.atlas().atlasBytes(), budget);
   }
   EXPECT_GE(evictedViews, 2);  // the later views drew in an atlas already full
+}
+
+// The atlas starts at GpuAtlas::kInitialBytes and doubles its rows, the tiles in it copied over,
+// as a frame needs more slots, never past the budget: a frame needing a third of a 4096-delta
+// map's level 0 at once (no mip, FOV 120) grows it, and it and the next view's draw the caster's
+// frames.
+TEST_F(Gl, TheAtlasGrowsWithinItsBudgetKeepingItsTiles) {
+  EnvMap env = testing::analyticMap(LayoutKind::Cross, kTwoPi / 4096, detail);
+  TileCache cache(std::int64_t(256) << 20);
+  const auto flatMap = RenderMap::prepare(env);
+  const auto map = cache.open(memoryTileSource(env, cache.tileSize()));
+  const std::int64_t budget = 4 * GpuAtlas::kInitialBytes;
+  GpuRenderer gpu(budget, cache.tileSize());
+  const int initial = gpu.atlas().slotCount();
+  EXPECT_LE(gpu.atlas().atlasBytes(), GpuAtlas::kInitialBytes);
+  ASSERT_GT(gpu.atlas().maxSlotCount(), 2 * initial);
+  ASSERT_GT(int(map->firstTile(1)), 2 * initial);
+  RenderOptions o;
+  o.mipmap = false;
+  for (const Camera cam : {Camera{0, 0, 120}, Camera{60, 30, 40}}) {
+    Frame cpu, g;
+    renderFrame(*flatMap, cam, o, kW, kH, cpu);
+    gpu.render({{map, cam, 1.0f}}, o, kW, kH, true);
+    cache.endFrame();
+    EXPECT_EQ(gpu.missing(), 0);
+    gpu.readLinear(g);
+    EXPECT_GE(psnr(g, cpu), 45.0) << cam.yaw;
+  }
+  EXPECT_GT(gpu.atlas().slotCount(), initial);
+  EXPECT_GT(gpu.atlas().residentSlots(), initial);
+  EXPECT_LE(gpu.atlas().atlasBytes(), budget);
 }
 
 }  // namespace
