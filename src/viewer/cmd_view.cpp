@@ -1,8 +1,8 @@
 // occ view TOUR|MAP: the interactive walkthrough window (src/viewer/window.hpp). Compiled into the
 // occ command from src/viewer/, so that nothing else in src/ touches GLFW or OpenGL.
 #include "src/cli.hpp"
-#include "src/cli_memory.hpp"
 #include "src/viewer/input.hpp"
+#include "src/cli_memory.hpp"
 #include "src/viewer/tour_source.hpp"
 #include "src/viewer/window.hpp"
 
@@ -33,9 +33,7 @@ struct Args {
 };
 
 // --size WxH: occ::cli::parseSize (src/cli.hpp); windows up to 16384 a side.
-bool parseSize(const std::string& s, int& w, int& h) {
-  return occ::cli::parseSize(s, w, h, 16384);
-}
+bool parseSize(const std::string& s, int& w, int& h) { return occ::cli::parseSize(s, w, h, 16384); }
 
 int run(const Args& a) {
   occ::viewer::ViewerOptions o;
@@ -68,8 +66,8 @@ int run(const Args& a) {
     }
     // The script's clicks are pixels of its own size, so the window takes that size.
     if (a.sizeGiven && (o.width != s.width || o.height != s.height)) {
-      std::cerr << "occ view: --size " << a.size << " differs from the script's size " << s.width
-                << "x" << s.height << "\n";
+      std::cerr << "occ view: --size " << a.size << " differs from the script's size "
+                << s.width << "x" << s.height << "\n";
       return 2;
     }
     o.width = s.width, o.height = s.height;
@@ -97,8 +95,7 @@ int run(const Args& a) {
     editor = std::make_unique<occ::TourEditor>(input);
     o.editor = editor.get();
   }
-  for (const auto& d : occ::builtMapDiagnostics(*tour, occ::Severity::Warning))
-    std::cerr << d.str() << "\n";
+  for (const auto& d : occ::builtMapDiagnostics(*tour, occ::Severity::Warning)) std::cerr << d.str() << "\n";
   try {
     return occ::viewer::runViewer(tour, o);
   } catch (const occ::viewer::NoDisplay& e) {
@@ -107,7 +104,8 @@ int run(const Args& a) {
 }
 
 occ::cli::Register reg{
-    {"view", "Walk through a tour (or look around one map) in a window", [](CLI::App& app) {
+    {"view", "Walk through a tour (or look around one map) in a window",
+     [](CLI::App& app) {
        auto a = std::make_shared<Args>();
        app.add_option("TOUR", a->input,
                       "A tour file (.yaml) or one OCC map file (with --script: the script's "
@@ -115,12 +113,12 @@ occ::cli::Register reg{
        auto node =
            app.add_option("--node", a->node, "Start at this node (default: the tour's start)");
        auto size = app.add_option("--size", a->size, "Window size WxH (with --script: its size)")
-                       ->capture_default_str()
-                       ->check([](const std::string& s) {
-                         int w, h;
-                         return parseSize(s, w, h) ? std::string()
-                                                   : "size '" + s + "' is not WxH (1..16384 each)";
-                       });
+           ->capture_default_str()
+           ->check([](const std::string& s) {
+             int w, h;
+             return parseSize(s, w, h) ? std::string()
+                                       : "size '" + s + "' is not WxH (1..16384 each)";
+           });
        app.add_option("--script", a->script,
                       "Drive the window with a playback script (the format of occ play: "
                       "docs/script-format.md), one playback frame a window frame")
@@ -134,12 +132,11 @@ occ::cli::Register reg{
                       "With --frames: save the last frame as shown to this PNG")
            ->needs("--frames");
        app.add_flag("--no-hud", a->noHud, "Hide the HUD and the hotspot markers (H toggles)");
-       auto quality =
-           app.add_option("--quality", a->quality,
-                          "Quality of the frames at rest: fast, balanced or accurate (while the "
-                          "view moves: fast; with --script: the script's unless given)")
-               ->capture_default_str()
-               ->check(CLI::IsMember({"fast", "balanced", "accurate"}));
+       auto quality = app.add_option("--quality", a->quality,
+                      "Quality of the frames at rest: fast, balanced or accurate (while the "
+                      "view moves: fast; with --script: the script's unless given)")
+           ->capture_default_str()
+           ->check(CLI::IsMember({"fast", "balanced", "accurate"}));
        app.add_flag("--no-live", a->noLive,
                     "Render every frame at --quality, moving or not (Q toggles)");
        app.add_option("--exposure", a->exposure, "Exposure, EV, on top of each node's own")
@@ -155,7 +152,8 @@ occ::cli::Register reg{
            ->capture_default_str()
            ->check(CLI::IsMember({"auto", "cpu", "gpu"}));
        app.add_option("--gpu-memory", a->gpuMemoryMib,
-                      "MiB of the GPU renderer's tile atlas (the rest of a map streams through it)")
+                      "MiB of the GPU renderer's tile atlas (the rest of a map streams "
+                      "through it)")
            ->capture_default_str()
            ->check(CLI::Range(16, 1 << 20));
        auto edit = app.add_flag("--edit", a->edit,
