@@ -152,7 +152,8 @@ occ::cli::Register reg{
            ->capture_default_str()
            ->check(CLI::IsMember({"auto", "cpu", "gpu"}));
        app.add_option("--gpu-memory", a->gpuMemoryMib,
-                      "MiB of map textures the GPU renderer may hold (beyond: the CPU path)")
+                      "MiB of the GPU renderer's tile atlas (the rest of a map streams "
+                      "through it)")
            ->capture_default_str()
            ->check(CLI::Range(16, 1 << 20));
        auto edit = app.add_flag("--edit", a->edit,
