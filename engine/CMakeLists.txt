@@ -4,16 +4,31 @@
 #   geometry <- maps <- scene, render <- tour <- play, author
 # A module links PUBLIC the modules and libraries its headers expose and PRIVATE what only its
 # .cpp files use, and declares every third-party library it includes: only io includes
-# OpenImageIO, only maps OpenEXR and Imath.
+# OpenImageIO (in its image module, below), only io and maps OpenEXR and Imath.
 function(occ_module name)
   cmake_parse_arguments(M "" "" "PUBLIC;PRIVATE" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  list(FILTER srcs EXCLUDE REGEX "/io/oiio/")  # the image module is a library of its own
   add_library(occ_${name} STATIC ${srcs})
   target_include_directories(occ_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(occ_${name} PUBLIC ${M_PUBLIC} PRIVATE ${M_PRIVATE})
 endfunction()
 
-occ_module(io PRIVATE OpenImageIO::OpenImageIO)
+# io writes PNG (libpng) and reads and writes RGB(A) OpenEXR itself; every other image goes
+# through the image module, a shared library holding OpenImageIO that io loads with dlopen on
+# first use (engine/io/image_module.hpp): linking OpenImageIO into occ cost 0.4 s and 130 MiB at
+# every start. The module is written beside occ (build/libocc_image_oiio.so), where io looks
+# first; its build path is compiled in as the second place (the test executables in build/tests/).
+find_package(PNG REQUIRED)
+occ_module(io PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG ${CMAKE_DL_LIBS})
+add_library(occ_image_oiio MODULE io/oiio/image_oiio.cpp)
+target_include_directories(occ_image_oiio PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_image_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(occ_image_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+set_property(SOURCE io/image_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             OCC_IMAGE_MODULE_PATH="$<TARGET_FILE:occ_image_oiio>")
+add_dependencies(occ_io occ_image_oiio)
 occ_module(diag PUBLIC yaml-cpp)
 occ_module(geometry PUBLIC glm::glm)
 occ_module(maps PUBLIC occ_geometry occ_io

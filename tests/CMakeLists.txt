@@ -41,7 +41,7 @@ function(occ_runs_binary target)
   add_dependencies(${target} occ)
   target_compile_definitions(${target} PRIVATE OCC_BINARY="$<TARGET_FILE:occ>")
 endfunction()
-set(OCC_BINARY_TEST_MODULES maps scene tour author)  # modules whose tests run occ
+set(OCC_BINARY_TEST_MODULES io maps scene tour author)  # modules whose tests run occ
 function(occ_tests module)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
   if(NOT srcs)
@@ -65,6 +65,10 @@ endforeach()
 # The render tests measure accuracy against the synthetic scenes' exact radiance.
 if(TARGET occ_test_render)
   target_link_libraries(occ_test_render PRIVATE occ_scene)
+endif()
+# The image module's tests write OpenEXR files of their own (a data window off the origin).
+if(TARGET occ_test_io)
+  target_link_libraries(occ_test_io PRIVATE OpenEXR::OpenEXR Imath::Imath)
 endif()
 # The tests that read or write images with OpenImageIO themselves (the engine's own code reaches
 # it only through engine/io).

@@ -22,7 +22,7 @@ log() { printf '[setup] %s\n' "$*" >&2; }
 
 PACKAGES=(
   build-essential cmake pkg-config git
-  libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
+  libglm-dev libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libpng-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtbb-dev libxsimd-dev
   libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri xvfb xauth
   hugin-tools python3 python3-matplotlib clang libclang-rt-14-dev ccache parallel

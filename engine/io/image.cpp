@@ -1,86 +1,92 @@
 #include "engine/io/image.hpp"
 
 #include "engine/io/atomic_write.hpp"
+#include "engine/io/image_module.hpp"
+#include "engine/io/image_native.hpp"
+#include "engine/io/path.hpp"
 
-#include <OpenImageIO/imageio.h>
-
-#include <algorithm>
-#include <thread>
+#include <exception>
 
 namespace occ {
 
 namespace {
 
-// OpenImageIO's messages can span lines; a FileError is one line.
-std::string oneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
+// The file type a write produces: "png", "openexr" or another OpenImageIO name (or path itself,
+// whose extension then names it, as OpenImageIO's ImageOutput::create takes either).
+enum class Kind { Png, Exr, Other };
+Kind kindOf(const std::string& path, std::string_view format) {
+  const std::string name = format.empty() ? lowerExtension(path) : std::string(format);
+  if (name == "png" || name == ".png") return Kind::Png;
+  if (name == "openexr" || name == "exr" || name == ".exr") return Kind::Exr;
+  return Kind::Other;
 }
 
-// OpenImageIO's progress callback, forwarded to a ProgressFn from the thread that started the
-// read only (ProgressFn's contract); never asks to abort.
-struct ReadProgress {
-  const ProgressFn* fn;
-  std::thread::id caller;
-  static bool call(void* self, float done) {
-    const auto* p = static_cast<const ReadProgress*>(self);
-    if (*p->fn && std::this_thread::get_id() == p->caller)
-      (*p->fn)(std::clamp(double(done), 0.0, 1.0));
-    return false;
-  }
-};
-
-void write(const std::string& path, std::string_view format, OIIO::ImageSpec spec,
-           const void* pixels, OIIO::TypeDesc given = OIIO::TypeDesc::UNKNOWN) {
-  if (given == OIIO::TypeDesc::UNKNOWN) given = spec.format;
+void writeThroughModule(const std::string& path, std::string_view format,
+                        const image_module::WriteRequest& request) {
+  const image_module::Api& module = image_module::api(path, false);
   const std::string kind = format.empty() ? path : std::string(format);
   writeFileAtomically(path, [&](const std::string& tmp) {
-    auto out = OIIO::ImageOutput::create(kind);
-    if (!out) throw FileError(path + ": cannot write: " + oneLine(OIIO::geterror()));
-    if (!out->open(tmp, spec))
-      throw FileError(path + ": cannot write: " + oneLine(out->geterror()));
-    if (!out->write_image(given, pixels) || !out->close())
-      throw FileError(path + ": write failed: " + oneLine(out->geterror()));
+    std::string error;
+    if (!module.write(tmp, kind, request, error)) throw FileError(path + ": " + error);
   });
+}
+
+// Writes float pixels as OpenEXR without the module; false when the request is not one it
+// takes (channel counts other than 3 and 4).
+bool writeExrNatively(const std::string& path, int width, int height, int channels,
+                      const float* pixels) {
+  if (channels != 3 && channels != 4) return false;
+  writeFileAtomically(path, [&](const std::string& tmp) {
+    try {
+      native::writeExr(tmp, width, height, channels, pixels);
+    } catch (const std::exception& e) {
+      throw FileError(path + ": write failed: " + e.what());
+    }
+  });
+  return true;
 }
 
 }  // namespace
 
 struct ImageReader::Input {
-  std::unique_ptr<OIIO::ImageInput> in;
+  std::unique_ptr<native::ExrInput> exr;  // the file as read without the module, or
+  void* module = nullptr;                 // the module's handle
+  ~Input() {
+    if (module) image_module::api("", true).close(module);
+  }
 };
 
 ImageReader::ImageReader(const std::string& path) : path_(path), in_(std::make_unique<Input>()) {
-  in_->in = OIIO::ImageInput::open(path);
-  if (!in_->in) throw FileError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
-  const OIIO::ImageSpec& spec = in_->in->spec();
-  info_.width = spec.width;
-  info_.height = spec.height;
-  info_.channels = spec.nchannels;
-  const OIIO::TypeDesc base = OIIO::TypeDesc(OIIO::TypeDesc::BASETYPE(spec.format.basetype));
-  info_.integer = !(base == OIIO::TypeDesc::FLOAT || base == OIIO::TypeDesc::HALF ||
-                    base == OIIO::TypeDesc::DOUBLE);
-  info_.uint8 = base == OIIO::TypeDesc::UINT8;
-  info_.bits = int(base.size()) * 8;
-  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-  info_.linear = cs == "Linear" || cs == "linear" || cs == "scene_linear";
+  if (lowerExtension(path) == ".exr") in_->exr = native::ExrInput::open(path, info_);
+  if (in_->exr) return;
+  const image_module::Api& module = image_module::api(path, true);
+  std::string error;
+  in_->module = module.open(path, info_, error);
+  if (!in_->module) throw FileError(path + ": " + error);
 }
 
 ImageReader::~ImageReader() = default;
 
 void ImageReader::read(int channels, float* out, const ProgressFn& progress) {
-  OIIO::ImageInput& in = *in_->in;
-  ReadProgress readProgress{&progress, std::this_thread::get_id()};
-  if (!in.read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, out, OIIO::AutoStride,
-                     OIIO::AutoStride, OIIO::AutoStride, &ReadProgress::call, &readProgress))
-    throw FileError(path_ +
-                    ": cannot read pixels (truncated or corrupt file): " + oneLine(in.geterror()));
-  // Some readers (JPEG, PNG) report a truncated file as a warning and fill the rest.
-  if (in.has_error())
-    throw FileError(path_ + ": truncated or corrupt file: " + oneLine(in.geterror()));
-  in.close();
+  if (in_->exr) {
+    try {
+      in_->exr->read(channels, out, progress);
+      in_->exr.reset();
+      return;
+    } catch (const std::exception&) {
+      // A truncated or corrupt file: read it again through the module, which words the error
+      // as for every other format.
+      in_->exr.reset();
+      ImageInfo info;
+      std::string error;
+      in_->module = image_module::api(path_, true).open(path_, info, error);
+      if (!in_->module) throw FileError(path_ + ": " + error);
+    }
+  }
+  const image_module::Api& module = image_module::api(path_, true);
+  std::string error;
+  if (!module.read(in_->module, channels, out, progress, error))
+    throw FileError(path_ + ": " + error);
 }
 
 FloatImage readImage(const std::string& path, int channels) {
@@ -101,27 +107,58 @@ FloatImage readImage(const std::string& path, int channels) {
 void writeImage(const std::string& path, int width, int height, int channels,
                 const std::uint8_t* srgb8, std::string_view format,
                 const ImageAttributes& attributes) {
-  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  for (const auto& [name, value] : attributes) spec.attribute(name, value);
-  write(path, format, spec, srgb8);
+  if (attributes.empty() && kindOf(path, format) == Kind::Png && channels >= 1 && channels <= 4) {
+    writeFileAtomically(path, [&](const std::string& tmp) {
+      std::string error;
+      if (!native::writePng(tmp, width, height, channels, srgb8, error))
+        throw FileError(path + ": write failed: " + error);
+    });
+    return;
+  }
+  image_module::WriteRequest r;
+  r.width = width;
+  r.height = height;
+  r.channels = channels;
+  r.pixels = srgb8;
+  r.stored = StoredAs::UInt8;
+  r.srgb = true;
+  r.attributes = &attributes;
+  writeThroughModule(path, format, r);
 }
 
 void writeImage(const std::string& path, int width, int height, int channels, const float* linear,
                 std::string_view format) {
-  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::FLOAT);
-  spec.attribute("compression", "zip");
-  write(path, format, spec, linear);
+  if (kindOf(path, format) == Kind::Exr && writeExrNatively(path, width, height, channels, linear))
+    return;
+  image_module::WriteRequest r;
+  r.width = width;
+  r.height = height;
+  r.channels = channels;
+  r.pixels = linear;
+  r.floatPixels = true;
+  r.stored = StoredAs::Float;
+  r.zip = true;
+  writeThroughModule(path, format, r);
 }
 
 void writeImageStored(const std::string& path, int width, int height, int channels,
                       const float* values, StoredAs as, std::string_view format) {
-  const OIIO::TypeDesc type = as == StoredAs::UInt8    ? OIIO::TypeDesc::UINT8
-                              : as == StoredAs::UInt16 ? OIIO::TypeDesc::UINT16
-                                                       : OIIO::TypeDesc::FLOAT;
-  OIIO::ImageSpec spec(width, height, channels, type);
-  if (as == StoredAs::Float) spec.attribute("compression", "zip");
-  write(path, format, spec, values, OIIO::TypeDesc::FLOAT);
+  if (as == StoredAs::Float && kindOf(path, format) == Kind::Exr &&
+      writeExrNatively(path, width, height, channels, values))
+    return;
+  image_module::WriteRequest r;
+  r.width = width;
+  r.height = height;
+  r.channels = channels;
+  r.pixels = values;
+  r.floatPixels = true;
+  r.stored = as;
+  r.zip = as == StoredAs::Float;
+  writeThroughModule(path, format, r);
+}
+
+bool imageModuleLoaded() {
+  return image_module::loaded();
 }
 
 }  // namespace occ

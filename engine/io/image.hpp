@@ -1,8 +1,11 @@
-// The one image reader and writer of the project, over OpenImageIO: panoramas in any format it
-// reads (EXR, HDR, TIFF, PNG, JPEG, ...), goldens, and every picture written (tone-mapped
-// frames, linear EXR frames, heatmaps, contact sheets, screenshots). Every error is a FileError
-// whose message starts with the path; every write is atomic (engine/io/atomic_write.hpp).
-// Nothing else in the project includes OpenImageIO's headers.
+// The one image reader and writer of the project: panoramas in any format OpenImageIO reads
+// (EXR, HDR, TIFF, PNG, JPEG, ...), goldens, and every picture written (tone-mapped frames,
+// linear EXR frames, heatmaps, contact sheets, screenshots). 8-bit PNG output and RGB(A) OpenEXR
+// files are written and read here directly (libpng, OpenEXR); everything else goes through the
+// image module, the shared library that holds OpenImageIO and is loaded on first use
+// (engine/io/image_module.hpp). Every error is a FileError whose message starts with the path;
+// every write is atomic (engine/io/atomic_write.hpp). Nothing else in the project includes
+// OpenImageIO's headers.
 #pragma once
 
 #include "engine/io/file_error.hpp"
@@ -78,5 +81,8 @@ void writeImage(const std::string& path, int width, int height, int channels, co
 enum class StoredAs { UInt8, UInt16, Float };
 void writeImageStored(const std::string& path, int width, int height, int channels,
                       const float* values, StoredAs as, std::string_view format = {});
+
+// Whether this process has loaded the image module (and with it OpenImageIO).
+bool imageModuleLoaded();
 
 }  // namespace occ

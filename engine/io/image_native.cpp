@@ -1,0 +1,122 @@
+#include "engine/io/image_native.hpp"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <png.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
+namespace occ::native {
+
+bool writePng(const std::string& path, int width, int height, int channels,
+              const std::uint8_t* pixels, std::string& error) {
+  static constexpr png_uint_32 kFormats[] = {PNG_FORMAT_GRAY, PNG_FORMAT_GA, PNG_FORMAT_RGB,
+                                             PNG_FORMAT_RGBA};
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  image.width = png_uint_32(width);
+  image.height = png_uint_32(height);
+  image.format = kFormats[std::clamp(channels, 1, 4) - 1];
+  // libpng's simplified writer: 8-bit non-linear data gets an sRGB chunk (as OpenImageIO writes
+  // for oiio:ColorSpace sRGB), zlib's default level with adaptive filtering.
+  if (png_image_write_to_file(&image, path.c_str(), 0, pixels, png_int_32(width) * channels,
+                              nullptr))
+    return true;
+  error = image.message;
+  png_image_free(&image);
+  return false;
+}
+
+namespace {
+
+const char* const kChannelNames[] = {"R", "G", "B", "A"};
+
+}  // namespace
+
+void writeExr(const std::string& path, int width, int height, int channels, const float* pixels) {
+  Imf::Header header(width, height);
+  header.compression() = Imf::ZIP_COMPRESSION;
+  Imf::FrameBuffer fb;
+  const std::size_t xStride = sizeof(float) * std::size_t(channels);
+  const std::size_t yStride = xStride * std::size_t(width);
+  for (int c = 0; c < channels; ++c) {
+    header.channels().insert(kChannelNames[c], Imf::Channel(Imf::FLOAT));
+    // OpenEXR's slices take a non-const base; it only reads through it when writing.
+    char* base = reinterpret_cast<char*>(const_cast<float*>(pixels + c));
+    fb.insert(kChannelNames[c], Imf::Slice(Imf::FLOAT, base, xStride, yStride));
+  }
+  Imf::OutputFile file(path.c_str(), header);
+  file.setFrameBuffer(fb);
+  file.writePixels(height);
+}
+
+struct ExrInput::File {
+  Imf::InputFile in;
+  explicit File(const char* path) : in(path) {}
+};
+
+ExrInput::ExrInput(std::unique_ptr<File> file) : file_(std::move(file)) {}
+ExrInput::~ExrInput() = default;
+
+std::unique_ptr<ExrInput> ExrInput::open(const std::string& path, ImageInfo& info) {
+  std::unique_ptr<File> file;
+  try {
+    file = std::make_unique<File>(path.c_str());
+  } catch (const std::exception&) {
+    return nullptr;  // the module reads it, or says why not
+  }
+  const Imf::Header& h = file->in.header();
+  const Imf::ChannelList& list = h.channels();
+  int n = 0;
+  const Imf::Channel* first = nullptr;
+  for (auto it = list.begin(); it != list.end(); ++it, ++n) {
+    const Imf::Channel& ch = it.channel();
+    if (!first) first = &ch;
+    if (ch.type != first->type || ch.xSampling != 1 || ch.ySampling != 1) return nullptr;
+  }
+  if (n != 3 && n != 4) return nullptr;
+  for (int c = 0; c < n; ++c)
+    if (!list.findChannel(kChannelNames[c])) return nullptr;
+  const Imath::Box2i dw = h.dataWindow();
+  info.width = dw.max.x - dw.min.x + 1;
+  info.height = dw.max.y - dw.min.y + 1;
+  info.channels = n;
+  info.integer = first->type == Imf::UINT;
+  info.uint8 = false;
+  info.bits = first->type == Imf::HALF ? 16 : 32;
+  info.linear = true;  // OpenImageIO says oiio:ColorSpace "Linear" of every OpenEXR file
+  return std::unique_ptr<ExrInput>(new ExrInput(std::move(file)));
+}
+
+void ExrInput::read(int channels, float* out, const ProgressFn& progress) {
+  Imf::InputFile& in = file_->in;
+  const Imath::Box2i dw = in.header().dataWindow();
+  const int width = dw.max.x - dw.min.x + 1;
+  const std::size_t xStride = sizeof(float) * std::size_t(channels);
+  const std::size_t yStride = xStride * std::size_t(width);
+  // The slices' base is where pixel (0, 0) of the file's coordinates would be: the data window
+  // may start anywhere.
+  char* origin = reinterpret_cast<char*>(reinterpret_cast<std::intptr_t>(out) -
+                                         std::intptr_t(dw.min.x) * std::intptr_t(xStride) -
+                                         std::intptr_t(dw.min.y) * std::intptr_t(yStride));
+  Imf::FrameBuffer fb;
+  for (int c = 0; c < channels; ++c)
+    fb.insert(kChannelNames[c],
+              Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), xStride, yStride));
+  in.setFrameBuffer(fb);
+  // In bands, so that a long read reports how far it got.
+  const int height = dw.max.y - dw.min.y + 1;
+  const int band = std::max(16, height / 64);
+  for (int y = dw.min.y; y <= dw.max.y; y += band) {
+    in.readPixels(y, std::min(y + band - 1, dw.max.y));
+    if (progress) progress(std::min(1.0, double(y + band - dw.min.y) / double(height)));
+  }
+}
+
+}  // namespace occ::native
