@@ -164,7 +164,8 @@ int run(const Args& args) {
   occ::TileUse use;
   occ::WaitedFrame waited;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto map = occ::cli::withMemoryHint([&] { return cache.open(source); });
+  // One deterministic frame: the coarse levels are read only if the view samples them.
+  const auto map = occ::cli::withMemoryHint([&] { return cache.open(source, false); });
   waited = occ::cli::withMemoryHint(  // also the warm-up of --report
       [&] { return occ::renderFrameWaiting(*map, cam, opt, frame, use); });
   const double firstMs =

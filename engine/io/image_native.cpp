@@ -8,29 +8,70 @@
 #include <png.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 
 namespace occ::native {
 
+namespace {
+
+// libpng reports errors by calling these, then longjmp-ing back to writePng's setjmp; nothing
+// is printed.
+struct PngErrors {
+  char message[256] = "unknown error";
+};
+[[noreturn]] void pngError(png_structp png, png_const_charp what) {
+  auto* e = static_cast<PngErrors*>(png_get_error_ptr(png));
+  std::snprintf(e->message, sizeof e->message, "%s", what ? what : "unknown error");
+  png_longjmp(png, 1);
+}
+void pngWarning(png_structp, png_const_charp) {}
+
+// Only plain values live across the setjmp (no destructors run on the longjmp).
+bool writePngRows(std::FILE* file, int width, int height, int channels, const std::uint8_t* pixels,
+                  PngErrors& errors) {
+  static constexpr int kColorTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
+                                        PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &errors, pngError, pngWarning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_init_io(png, file);
+  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, kColorTypes[channels - 1],
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+  // zlib level 1 with the Paeth filter on every row: a 1280 x 800 frame in a tenth of the time
+  // of libpng's default (level 6, adaptive filters), 23 % larger (docs/measurements.md).
+  png_set_compression_level(png, 1);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_PAETH);
+  png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_write_info(png, info);
+  const std::size_t row = std::size_t(width) * std::size_t(channels);
+  for (int y = 0; y < height; ++y) png_write_row(png, pixels + std::size_t(y) * row);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
 bool writePng(const std::string& path, int width, int height, int channels,
               const std::uint8_t* pixels, std::string& error) {
-  static constexpr png_uint_32 kFormats[] = {PNG_FORMAT_GRAY, PNG_FORMAT_GA, PNG_FORMAT_RGB,
-                                             PNG_FORMAT_RGBA};
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  image.width = png_uint_32(width);
-  image.height = png_uint_32(height);
-  image.format = kFormats[std::clamp(channels, 1, 4) - 1];
-  // libpng's simplified writer: 8-bit non-linear data gets an sRGB chunk (as OpenImageIO writes
-  // for oiio:ColorSpace sRGB), zlib's default level with adaptive filtering.
-  if (png_image_write_to_file(&image, path.c_str(), 0, pixels, png_int_32(width) * channels,
-                              nullptr))
-    return true;
-  error = image.message;
-  png_image_free(&image);
-  return false;
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (!file) {
+    error = std::strerror(errno);
+    return false;
+  }
+  PngErrors errors;
+  const bool ok = writePngRows(file, width, height, std::clamp(channels, 1, 4), pixels, errors);
+  const bool closed = std::fclose(file) == 0;
+  if (!ok) error = errors.message;
+  if (ok && !closed) error = std::strerror(errno);
+  return ok && closed;
 }
 
 namespace {

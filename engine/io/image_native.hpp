@@ -12,8 +12,8 @@
 
 namespace occ::native {
 
-// 8-bit PNG of 1 to 4 channels (grey, grey + alpha, RGB, RGBA), sRGB-encoded (an sRGB chunk).
-// Returns false with `error` set (libpng's message) on failure.
+// 8-bit PNG of 1 to 4 channels (grey, grey + alpha, RGB, RGBA), sRGB-encoded (an sRGB chunk),
+// compressed for speed. Returns false with `error` set (libpng's message) on failure.
 bool writePng(const std::string& path, int width, int height, int channels,
               const std::uint8_t* pixels, std::string& error);
 

@@ -373,7 +373,8 @@ TileBudgetError TileCache::budgetError(const StreamedMap& map, std::size_t more,
                          needed);
 }
 
-std::shared_ptr<const StreamedMap> TileCache::open(std::shared_ptr<const TileSource> source) {
+std::shared_ptr<const StreamedMap> TileCache::open(std::shared_ptr<const TileSource> source,
+                                                   bool coarseLevelsNow) {
   if (!source) throw std::invalid_argument("tile cache: no tile source");
   if (source->tileSize() != tile_)
     throw std::invalid_argument(
@@ -386,6 +387,7 @@ std::shared_ptr<const StreamedMap> TileCache::open(std::shared_ptr<const TileSou
     map.reset(new StreamedMap(*this, std::move(source), int(maps_.size())));
     maps_.push_back(map.get());
   }
+  if (!coarseLevelsNow) return std::shared_ptr<const StreamedMap>(map.release());
   std::vector<std::uint32_t> keys;
   for (std::uint32_t k = map->firstTile(map->residentLevel()); k < map->tileCount(); ++k)
     keys.push_back(k);

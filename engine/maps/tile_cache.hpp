@@ -185,7 +185,12 @@ class TileCache {
   // tile sizes: every map of a process is written with the same --tile), the source's error
   // (MapError) when a resident tile cannot be read, TileBudgetError when the resident levels do
   // not fit beside what is pinned.
-  std::shared_ptr<const StreamedMap> open(std::shared_ptr<const TileSource> source);
+  // coarseLevelsNow false: the resident levels are not read now, nor kept: they load as any
+  // other tile when a frame asks for them. Only for a map drawn by renderFrameWaiting alone
+  // (occ render's one frame, which rarely samples them), never for a streaming frame, which
+  // needs them to fall back on.
+  std::shared_ptr<const StreamedMap> open(std::shared_ptr<const TileSource> source,
+                                          bool coarseLevelsNow = true);
 
   // After a frame (never while holding the frame lock):
   // The tiles it sampled: most recently used now, pinned through the next frame.

@@ -1,10 +1,98 @@
 #include "engine/render/streamed_render.hpp"
 
+#include "engine/io/file_error.hpp"
+#include "engine/render/camera.hpp"
+#include "engine/render/raycaster_detail.hpp"
+
+#include <bit>
+
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
 namespace occ {
+
+namespace {
+
+// Rays mapped to predict a frame's tiles: every kPredictStep-th pixel centre in both directions,
+// and the last row and column. A tile of the view's level spans 32 pixels or more (the level is
+// the one whose texels are no smaller than the pixels), so only slivers of tiles narrower than
+// the step escape the prediction; the render then misses them and a second pass loads them.
+constexpr int kPredictStep = 2;
+
+// The tiles of `level` that the footprints of the view's pixel centres cover (the caster's
+// taps: 2 x 2 texels for the linear modes, 4 x 4 for bicubic), ascending and each once. A
+// prediction: tiles at its edges may differ from what the frame touches by float rounding.
+std::vector<std::uint32_t> predictTiles(const StreamedMap& map, const Camera& camera,
+                                        const RenderOptions& o, int width, int height, int level) {
+  const TileLevel& lv = map.levels()[std::size_t(level)];
+  const Layout& layout = lv.layout;
+  const Camera c = applyLimits(camera, hardLimits());
+  const ViewBasis b = cameraBasis(c);
+  const Vec2d e = imagePlaneHalfExtent(c, width, height);
+  const double sx = 2.0 * e.x / width, sy = 2.0 * e.y / height;
+  std::vector<int> xs;
+  for (int x = 0; x < width; x += kPredictStep) xs.push_back(x);
+  if (xs.back() != width - 1) xs.push_back(width - 1);
+  const int n = int(xs.size());
+  const std::size_t count = std::size_t(n);
+  std::vector<float> dx(count), dy(count), dz(count), px(count), py(count);
+  const int lo = o.sampling == Sampling::Bicubic ? 1 : 0;
+  const int hi = o.sampling == Sampling::Bicubic ? 2 : o.sampling == Sampling::Point ? 0 : 1;
+  const float half = o.sampling == Sampling::Point ? 0.0f : 0.5f;
+  const int shift = std::countr_zero(unsigned(map.cache().tileSize()));
+  std::vector<std::uint8_t> seen(std::size_t(lv.tilesX) * std::size_t(lv.tilesY), 0);
+  for (int y = 0;; y = std::min(y + kPredictStep, height - 1)) {
+    const double v = e.y - (y + 0.5) * sy;
+    for (int k = 0; k < n; ++k) {
+      const double u = (xs[std::size_t(k)] + 0.5) * sx - e.x;
+      dx[std::size_t(k)] = float(b.forward.x + b.right.x * u + b.up.x * v);
+      dy[std::size_t(k)] = float(b.forward.y + b.right.y * u + b.up.y * v);
+      dz[std::size_t(k)] = float(b.forward.z + b.right.z * u + b.up.z * v);
+    }
+    detail::mapDirections(layout, o.fastMath, true, dx.data(), dy.data(), dz.data(), n, px.data(),
+                          py.data());
+    for (int k = 0; k < n; ++k) {
+      const int i = int(std::floor(px[std::size_t(k)] - half)),
+                j = int(std::floor(py[std::size_t(k)] - half));
+      const int tx0 = std::max(0, (i - lo) >> shift),
+                tx1 = std::min(lv.tilesX - 1, (i + hi) >> shift);
+      const int ty0 = std::max(0, (j - lo) >> shift),
+                ty1 = std::min(lv.tilesY - 1, (j + hi) >> shift);
+      for (int ty = ty0; ty <= ty1; ++ty)
+        for (int tx = tx0; tx <= tx1; ++tx) seen[std::size_t(ty) * lv.tilesX + tx] = 1;
+    }
+    if (y == height - 1) break;
+  }
+  std::vector<std::uint32_t> keys;
+  for (std::size_t t = 0; t < seen.size(); ++t)
+    if (seen[t]) keys.push_back(map.firstTile(level) + std::uint32_t(t));
+  return keys;
+}
+
+// Loads the predicted tiles that are not resident, so that the first render usually finds every
+// tile (one pass instead of a pass that samples coarser levels only to learn what it misses).
+// Only a help: skipped when the prediction would take more than half the budget (a tight budget
+// is left to the passes, which load exactly what the frame touches), and a tile that fails to
+// read is left for the pass that needs it to report.
+void preload(const StreamedMap& map, const Camera& camera, const RenderOptions& o, int width,
+             int height, int level) {
+  TileCache& cache = map.cache();
+  std::vector<std::uint32_t> keys = predictTiles(map, camera, o, width, height, level);
+  std::erase_if(keys, [&](std::uint32_t k) { return cache.resident(map, k); });
+  const TileCache::Stats st = cache.stats();
+  if (keys.empty() ||
+      std::int64_t(keys.size()) * cache.tileBytes() * 2 > st.budgetBytes - st.permanentBytes)
+    return;
+  try {
+    cache.load(map, keys);
+  } catch (const TileBudgetError&) {
+  } catch (const FileError&) {  // MapError
+  }
+}
+
+}  // namespace
 
 WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera, const RenderOptions& o,
                                Frame& out, TileUse& use) {
@@ -15,6 +103,7 @@ WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera, con
                                                           ? map.firstTile(level + 1)
                                                           : map.tileCount();
   WaitedFrame r;
+  preload(map, camera, o, out.width, out.height, level);
   // A pass loads every tile of the level its rays missed, none of which is evicted before the
   // next pass (load evicts only tiles the current frame has not touched): two passes at most,
   // unless a tile vanished on the way (a map closed by another thread).

@@ -187,7 +187,9 @@ TEST(StreamedMap, TheFrameIsTheSameAtEveryBudgetThatHoldsItsWorkingSet) {
   WaitedFrame big, small;
   std::int64_t permanent = 0;
   const Frame a = frameAt(std::int64_t(4096) << 20, &big, &permanent);
-  EXPECT_EQ(big.passes, 2);
+  // The view's tiles were predicted from its rays and loaded before the first pass: one pass,
+  // and not a tile more than it samples.
+  EXPECT_EQ(big.passes, 1);
   EXPECT_EQ(big.tilesRead, big.workingSetTiles);
   EXPECT_EQ(big.workingSetBytes, big.workingSetTiles * 64 * 64 * 16);
   ASSERT_LT(permanent + big.workingSetBytes, std::int64_t(64) << 20);
@@ -204,7 +206,10 @@ TEST(StreamedMap, TheFrameIsTheSameAtEveryBudgetThatHoldsItsWorkingSet) {
     EXPECT_EQ(e.neededBytes, need);
     EXPECT_EQ(std::string(e.what()).rfind(src->name() + ": the view needs", 0), 0u) << e.what();
   }
+  // At exactly that budget the prediction (more than half of it) is skipped: a pass finds what
+  // the frame misses, a second draws it, the same frame.
   EXPECT_EQ(firstDifference(frameAt(need, &small, nullptr), a), "");
+  EXPECT_EQ(small.passes, 2);
 }
 
 TEST(StreamedMap, AFailingTileDrawsCoarserWhenStreamingAndIsAnErrorWhenWaiting) {

@@ -67,9 +67,12 @@ TEST(StreamCli, RenderIsTheSameForEveryBudgetThatHoldsTheWorkingSet) {
   EXPECT_GE(jsonNumber(a.out, "wait_ms"), 0) << a.out;
   EXPECT_EQ(jsonNumber(a.out, "working_set_tiles"), jsonNumber(b.out, "working_set_tiles"));
 
-  // Below the working set: exit 1, one line naming the map and the budget it needs, no image.
+  // Below the working set (2.8 MiB: occ render reads no coarse level this view does not
+  // sample): exit 1, one line naming the map and the budget it needs, no image.
+  ASSERT_GT(ws, 2) << a.out;
+  fs::remove(kDir + "/m6.exr");
   const auto c =
-      runOcc("render '" + map + "' '" + kDir + "/m6.exr'" + view + " --memory 6", kDir + "/r6");
+      runOcc("render '" + map + "' '" + kDir + "/m6.exr'" + view + " --memory 2", kDir + "/r6");
   EXPECT_EQ(c.status, 1) << c.err;
   EXPECT_NE(c.err.find(map), std::string::npos) << c.err;
   EXPECT_NE(c.err.find("--memory "), std::string::npos) << c.err;
