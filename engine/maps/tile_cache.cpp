@@ -47,6 +47,13 @@ void FrameLock::lock() {
   writer_ = true;
 }
 
+bool FrameLock::try_lock() {
+  std::lock_guard<std::mutex> lk(m_);
+  if (writer_ || readers_ > 0) return false;
+  writer_ = true;
+  return true;
+}
+
 void FrameLock::unlock() {
   std::lock_guard<std::mutex> lk(m_);
   writer_ = false;
@@ -253,10 +260,14 @@ std::size_t TileCache::schedule(StreamedMap& map, std::span<const std::uint32_t>
   return jobs.size();
 }
 
-void TileCache::publishSlots(const std::vector<std::int32_t>& slots, bool permanent) {
-  if (slots.empty()) return;
+bool TileCache::publishSlots(const std::vector<std::int32_t>& slots, bool permanent, bool wait) {
+  if (slots.empty()) return true;
   {
-    std::lock_guard<FrameLock> x(frameLock_);
+    std::unique_lock<FrameLock> x(frameLock_, std::defer_lock);
+    if (wait)
+      x.lock();
+    else if (!x.try_lock())
+      return false;
     for (std::int32_t s : slots) {
       const Slot& sl = slot_[std::size_t(s)];
       sl.map->pages_[sl.key] = std::int32_t(std::int64_t(s) * tileTexels_);
@@ -273,6 +284,7 @@ void TileCache::publishSlots(const std::vector<std::int32_t>& slots, bool perman
       link(kInLru, s);
     }
   }
+  return true;
 }
 
 // ---- TileCache: decoding -----------------------------------------------------------------
@@ -476,7 +488,10 @@ int TileCache::publish(int maxTiles, bool inOrder) {
   std::vector<std::int32_t> slots;
   for (const Pending& p : cand)
     if (state(p) == kReady) slots.push_back(maps_[std::size_t(p.map)]->slotOf_[p.key]);
-  publishSlots(slots, false);
+  // A streaming publication never waits for a frame in progress on another thread (the viewer's
+  // at-rest cast takes hundreds of milliseconds, and this holds the mutex every decoder needs):
+  // the tiles stay decoded and go out with the next call.
+  if (!publishSlots(slots, false, inOrder)) return 0;
   return int(slots.size());
 }
 

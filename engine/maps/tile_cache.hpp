@@ -54,6 +54,7 @@ class FrameLock {
   void lock_shared();
   void unlock_shared();
   void lock();
+  bool try_lock();  // exclusive, only if no frame holds it now
   void unlock();
 
  private:
@@ -201,7 +202,9 @@ class TileCache {
   void request(const StreamedMap& map, std::span<const std::uint32_t> keys);
   // Publishes at most maxTiles decoded tiles, ordered by map (open order), then key. inOrder:
   // the first maxTiles of all pending loads in that order, waiting for their decodes, so that
-  // which tiles appear in which frame does not depend on timing. Returns the number published.
+  // which tiles appear in which frame does not depend on timing. Without inOrder it publishes
+  // nothing (returns 0) while another thread's frame is in progress, instead of waiting for it.
+  // Returns the number published.
   int publish(int maxTiles = INT_MAX, bool inOrder = false);
   // Reads `keys` (in parallel, on the decoders and this thread), publishes them and touches
   // them; may evict any tile not touched in the current frame. Throws TileBudgetError when they
@@ -246,7 +249,8 @@ class TileCache {
   // urgent: a load someone waits for (which may reclaim unpublished tiles).
   std::size_t schedule(StreamedMap& map, std::span<const std::uint32_t> keys, std::uint32_t pinFrom,
                        bool urgent);
-  void publishSlots(const std::vector<std::int32_t>& slots, bool permanent);
+  // False (nothing published) when !wait and a frame holds the frame lock.
+  bool publishSlots(const std::vector<std::int32_t>& slots, bool permanent, bool wait = true);
   std::vector<std::int32_t> readySlots(const StreamedMap& map,
                                        std::span<const std::uint32_t> keys) const;
   std::string takeFailure(const StreamedMap& map, std::span<const std::uint32_t> keys);

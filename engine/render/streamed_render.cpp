@@ -129,6 +129,15 @@ WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera, con
   return r;
 }
 
+void requestViewTiles(const StreamedMap& map, const Camera& camera, const RenderOptions& o,
+                      int width, int height) {
+  TileCache& cache = map.cache();
+  const int level = mipLevelFor(map, camera, o, width, height);
+  std::vector<std::uint32_t> keys = predictTiles(map, camera, o, width, height, level);
+  std::erase_if(keys, [&](std::uint32_t k) { return cache.resident(map, k); });
+  if (!keys.empty()) cache.request(map, keys);
+}
+
 void renderFrameStreaming(const StreamedMap& map, const Camera& camera, const RenderOptions& o,
                           Frame& out, TileUse& use) {
   renderFrame(map, camera, o, out, use);

@@ -33,4 +33,11 @@ WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera,
 void renderFrameStreaming(const StreamedMap& map, const Camera& camera,
                           const RenderOptions& options, Frame& out, TileUse& use);
 
+// Asks the cache (TileCache::request) for the tiles of the view's level that a frame of it will
+// sample, predicted from its rays, before the frame is drawn: their decodes start now instead of
+// after a frame that finds them missing. For a frame about to be cast on another thread (the
+// viewer's at-rest cast), which would otherwise request them only when it ends.
+void requestViewTiles(const StreamedMap& map, const Camera& camera, const RenderOptions& options,
+                      int width, int height);
+
 }  // namespace occ

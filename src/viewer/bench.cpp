@@ -19,6 +19,14 @@ struct Measure {
 
 }  // namespace
 
+void Viewer::benchShow(double& last) {
+  const double t = now(), dt = t - last;
+  last = t;
+  frame(dt);
+  glfwSwapBuffers(window_);
+  glFinish();
+}
+
 // --bench: synthetic drags through ViewerInput, the path the mouse callbacks take. Latency runs
 // from handing the event to ViewerInput to glFinish after the swap of the frame that shows it
 // (a real event also waits in the window system's queue for the next poll: up to one frame).
@@ -28,13 +36,7 @@ void Viewer::bench() {
   Measure m;
   std::vector<double> contendedMs, castMs, toneMs, toneOnlyMs;
   double last = now();
-  auto show = [&] {
-    const double t = now(), dt = t - last;
-    last = t;
-    frame(dt);
-    glfwSwapBuffers(window_);
-    glFinish();
-  };
+  auto show = [&] { benchShow(last); };
   const int W = session_.options().width, H = session_.options().height;
   const double cx = W / 2.0, cy = H / 2.0;
   // The first frame: the map loads, the first rest frame is cast.

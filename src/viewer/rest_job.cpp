@@ -23,6 +23,8 @@ bool Viewer::startRestJob(const FramePlan& plan) {
   // The node's exposure scales the linear frame as Session::render does for one layer.
   const float scale = float(std::exp2(session_.node().exposure));
   const RenderOptions ro = plan.options;
+  // The tiles it will miss, asked for now: they decode while it casts.
+  requestViewTiles(*map, cam, ro, w, h);
   Frame* out = &rest_.frame;
   TileUse* use = &rest_.use;
   rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out, use] {

@@ -103,7 +103,9 @@ class Viewer {
   // --bench (bench.cpp).
   void bench();
   std::string benchColdTransition();  // bench_transition.cpp: its JSON keys
-  SessionRenderInfo lastInfo_;         // of the last frame Session::render drew
+  // The bench's frame: frame(dt since `last`, which it advances), swap, glFinish (bench.cpp).
+  void benchShow(double& last);
+  SessionRenderInfo lastInfo_;  // of the last frame Session::render drew
 
   std::shared_ptr<const Tour> tour_;
   ViewerOptions opt_;
