@@ -72,7 +72,7 @@ if(TARGET occ_test_io)
 endif()
 # The tests that read or write images with OpenImageIO themselves (the engine's own code reaches
 # it only through engine/io).
-foreach(t occ_test_maps occ_test_render occ_test_play occ_test_tour)
+foreach(t occ_test_maps occ_test_render occ_test_play occ_test_tour occ_test_author)
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE OpenImageIO::OpenImageIO)
   endif()

@@ -21,6 +21,15 @@ Kind kindOf(const std::string& path, std::string_view format) {
   return Kind::Other;
 }
 
+image_module::WriteRequest request(int width, int height, int channels, const void* pixels) {
+  image_module::WriteRequest r;
+  r.width = width;
+  r.height = height;
+  r.channels = channels;
+  r.pixels = pixels;
+  return r;
+}
+
 void writeThroughModule(const std::string& path, std::string_view format,
                         const image_module::WriteRequest& request) {
   const image_module::Api& module = image_module::api(path, false);
@@ -115,11 +124,7 @@ void writeImage(const std::string& path, int width, int height, int channels,
     });
     return;
   }
-  image_module::WriteRequest r;
-  r.width = width;
-  r.height = height;
-  r.channels = channels;
-  r.pixels = srgb8;
+  image_module::WriteRequest r = request(width, height, channels, srgb8);
   r.stored = StoredAs::UInt8;
   r.srgb = true;
   r.attributes = &attributes;
@@ -128,17 +133,8 @@ void writeImage(const std::string& path, int width, int height, int channels,
 
 void writeImage(const std::string& path, int width, int height, int channels, const float* linear,
                 std::string_view format) {
-  if (kindOf(path, format) == Kind::Exr && writeExrNatively(path, width, height, channels, linear))
-    return;
-  image_module::WriteRequest r;
-  r.width = width;
-  r.height = height;
-  r.channels = channels;
-  r.pixels = linear;
-  r.floatPixels = true;
-  r.stored = StoredAs::Float;
-  r.zip = true;
-  writeThroughModule(path, format, r);
+  // The same file: float, ZIP-compressed where the format has compression.
+  writeImageStored(path, width, height, channels, linear, StoredAs::Float, format);
 }
 
 void writeImageStored(const std::string& path, int width, int height, int channels,
@@ -146,11 +142,7 @@ void writeImageStored(const std::string& path, int width, int height, int channe
   if (as == StoredAs::Float && kindOf(path, format) == Kind::Exr &&
       writeExrNatively(path, width, height, channels, values))
     return;
-  image_module::WriteRequest r;
-  r.width = width;
-  r.height = height;
-  r.channels = channels;
-  r.pixels = values;
+  image_module::WriteRequest r = request(width, height, channels, values);
   r.floatPixels = true;
   r.stored = as;
   r.zip = as == StoredAs::Float;
