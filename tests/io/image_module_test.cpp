@@ -7,6 +7,8 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
+#include "tests/io/io_test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <half.h>
@@ -23,9 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string tmp(const std::string& name) {
-  const fs::path d = fs::path(OCC_TEST_TMP) / "io" / "module";
-  fs::create_directories(d);
-  return (d / name).string();
+  return test::ioTmp(name, "module");
 }
 
 std::string slurp(const std::string& path) {

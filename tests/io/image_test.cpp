@@ -3,6 +3,8 @@
 #include "engine/io/image.hpp"
 #include "engine/io/path.hpp"
 
+#include "tests/io/io_test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,9 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string tmp(const std::string& name) {
-  const fs::path d = fs::path(OCC_TEST_TMP) / "io";
-  fs::create_directories(d);
-  return (d / name).string();
+  return test::ioTmp(name);
 }
 
 TEST(Image, FloatExrRoundTripsExactly) {

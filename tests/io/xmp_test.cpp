@@ -4,6 +4,8 @@
 #include "engine/io/xmp.hpp"
 #include "engine/io/image.hpp"
 
+#include "tests/io/io_test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -20,9 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string tmp(const std::string& name) {
-  const fs::path d = fs::path(OCC_TEST_TMP) / "io";
-  fs::create_directories(d);
-  return (d / name).string();
+  return test::ioTmp(name);
 }
 
 std::string slurp(const std::string& path) {
