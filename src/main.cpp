@@ -8,6 +8,8 @@
 #include <iostream>
 #include <unistd.h>
 
+#include <oneapi/tbb/global_control.h>
+
 namespace occ::cli {
 
 std::vector<Command>& registry() {
@@ -42,7 +44,9 @@ bool stderrIsTerminal() { return isatty(fileno(stderr)) != 0; }
 
 }  // namespace occ::cli
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   using namespace occ::cli;
   CLI::App app{"occ: walk through places captured as HDR Orthogonal Cross Cylinder (OCC) maps"};
   app.require_subcommand(1);
@@ -84,4 +88,16 @@ int main(int argc, char** argv) {
     }
   }
   return 2;
+}
+
+}  // namespace
+
+// oneTBB's worker threads are joined before the process exits (tbb::finalize), not left to end
+// during exit: a sanitizer's leak check at exit stops every thread, and one that is in the
+// middle of ending crashes it (https://github.com/google/sanitizers/issues/1353).
+int main(int argc, char** argv) {
+  oneapi::tbb::task_scheduler_handle workers{oneapi::tbb::attach{}};
+  const int status = run(argc, argv);
+  oneapi::tbb::finalize(workers, std::nothrow);
+  return status;
 }

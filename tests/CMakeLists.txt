@@ -47,7 +47,7 @@ function(occ_tests module)
   if(NOT srcs)
     return()
   endif()
-  add_executable(occ_test_${module} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/tbb_under_tsan.cpp)
+  add_executable(occ_test_${module} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/tbb_process.cpp)
   target_link_libraries(occ_test_${module} PRIVATE occ_${module} TBB::tbb GTest::gtest GTest::gtest_main)
   target_compile_definitions(occ_test_${module} PRIVATE
     OCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OCC_TEST_TMP="${OCC_TEST_TMP}")

@@ -97,7 +97,7 @@ configure_and_build_targets() {  # DIR "TARGETS" [cmake args...]: only these tar
 # ThreadSanitizer over what shares memory between threads by design: the tile cache (its decoder
 # threads, publication under the frame lock), streamed frames and the node cache's background
 # opens. Only the three test binaries that hold those tests are built; no viewer. oneTBB runs
-# serially in these binaries (tests/tbb_under_tsan.cpp says why), so what TSAN checks is the
+# serially in these binaries (tests/tbb_process.cpp says why), so what TSAN checks is the
 # project's own threads; tests/tsan.supp lists what is not instrumented.
 run_tsan() {
   configure_and_build_targets build-tsan "occ_test_maps occ_test_render occ_test_tour" \
