@@ -7,7 +7,9 @@
 
 namespace occ {
 
-ViewLimits hardLimits() { return ViewLimits{}; }
+ViewLimits hardLimits() {
+  return ViewLimits{};
+}
 
 namespace {
 
@@ -87,7 +89,9 @@ Camera applyLimits(const Camera& c, const ViewLimits& limits, std::string* note)
   return r;
 }
 
-ViewBasis cameraBasis(const Camera& c) { return viewBasis(degToRad(c.yaw), degToRad(c.pitch)); }
+ViewBasis cameraBasis(const Camera& c) {
+  return viewBasis(degToRad(c.yaw), degToRad(c.pitch));
+}
 
 Vec2d imagePlaneHalfExtent(const Camera& c, int width, int height) {
   const double tx = std::tan(0.5 * degToRad(c.fov));
@@ -95,12 +99,14 @@ Vec2d imagePlaneHalfExtent(const Camera& c, int width, int height) {
   return {tx, tx * aspect};
 }
 
+PixelRays::PixelRays(const Camera& c, int width, int height)
+    : basis_(cameraBasis(c)),
+      extent_(imagePlaneHalfExtent(c, width, height)),
+      width_(width),
+      height_(height) {}
+
 Vec3d pixelRay(const Camera& c, int width, int height, double px, double py) {
-  const ViewBasis b = cameraBasis(c);
-  const Vec2d e = imagePlaneHalfExtent(c, width, height);
-  const double sx = (2.0 * px / width - 1.0) * e.x;
-  const double sy = (1.0 - 2.0 * py / height) * e.y;
-  return safeNormalize(b.forward + sx * b.right + sy * b.up);
+  return safeNormalize(PixelRays(c, width, height).direction(px, py));
 }
 
 std::optional<Vec2d> projectToPixel(const Camera& c, int width, int height, const Vec3d& dir) {

@@ -54,10 +54,26 @@ Vec2d imagePlaneHalfExtent(const Camera& camera, int width, int height);
 // pixel centres at +0.5, rectilinear projection.
 Vec3d pixelRay(const Camera& camera, int width, int height, double px, double py);
 
+// pixelRay for many pixels of one view, the basis and the image plane computed once:
+// direction(px, py) is pixelRay's ray before it is normalised.
+class PixelRays {
+ public:
+  PixelRays(const Camera& camera, int width, int height);
+  Vec3d direction(double px, double py) const {
+    const double sx = (2.0 * px / width_ - 1.0) * extent_.x;
+    const double sy = (1.0 - 2.0 * py / height_) * extent_.y;
+    return basis_.forward + sx * basis_.right + sy * basis_.up;
+  }
+
+ private:
+  ViewBasis basis_;
+  Vec2d extent_;
+  int width_, height_;
+};
+
 // The pixel coordinate a direction projects to (same convention), or nullopt when the direction
 // is behind the camera (or on its plane). Coordinates outside [0, width] x [0, height] are
 // returned as they are: the caller decides what off-screen means.
-std::optional<Vec2d> projectToPixel(const Camera& camera, int width, int height,
-                                    const Vec3d& dir);
+std::optional<Vec2d> projectToPixel(const Camera& camera, int width, int height, const Vec3d& dir);
 
 }  // namespace occ

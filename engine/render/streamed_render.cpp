@@ -27,44 +27,23 @@ constexpr int kPredictStep = 2;
 std::vector<std::uint32_t> predictTiles(const StreamedMap& map, const Camera& camera,
                                         const RenderOptions& o, int width, int height, int level) {
   const TileLevel& lv = map.levels()[std::size_t(level)];
-  const Layout& layout = lv.layout;
-  const Camera c = applyLimits(camera, hardLimits());
-  const ViewBasis b = cameraBasis(c);
-  const Vec2d e = imagePlaneHalfExtent(c, width, height);
-  const double sx = 2.0 * e.x / width, sy = 2.0 * e.y / height;
-  std::vector<int> xs;
-  for (int x = 0; x < width; x += kPredictStep) xs.push_back(x);
-  if (xs.back() != width - 1) xs.push_back(width - 1);
-  const int n = int(xs.size());
-  const std::size_t count = std::size_t(n);
-  std::vector<float> dx(count), dy(count), dz(count), px(count), py(count);
   const int lo = o.sampling == Sampling::Bicubic ? 1 : 0;
   const int hi = o.sampling == Sampling::Bicubic ? 2 : o.sampling == Sampling::Point ? 0 : 1;
   const float half = o.sampling == Sampling::Point ? 0.0f : 0.5f;
   const int shift = std::countr_zero(unsigned(map.cache().tileSize()));
   std::vector<std::uint8_t> seen(std::size_t(lv.tilesX) * std::size_t(lv.tilesY), 0);
-  for (int y = 0;; y = std::min(y + kPredictStep, height - 1)) {
-    const double v = e.y - (y + 0.5) * sy;
-    for (int k = 0; k < n; ++k) {
-      const double u = (xs[std::size_t(k)] + 0.5) * sx - e.x;
-      dx[std::size_t(k)] = float(b.forward.x + b.right.x * u + b.up.x * v);
-      dy[std::size_t(k)] = float(b.forward.y + b.right.y * u + b.up.y * v);
-      dz[std::size_t(k)] = float(b.forward.z + b.right.z * u + b.up.z * v);
-    }
-    detail::mapDirections(layout, o.fastMath, true, dx.data(), dy.data(), dz.data(), n, px.data(),
-                          py.data());
-    for (int k = 0; k < n; ++k) {
-      const int i = int(std::floor(px[std::size_t(k)] - half)),
-                j = int(std::floor(py[std::size_t(k)] - half));
-      const int tx0 = std::max(0, (i - lo) >> shift),
-                tx1 = std::min(lv.tilesX - 1, (i + hi) >> shift);
-      const int ty0 = std::max(0, (j - lo) >> shift),
-                ty1 = std::min(lv.tilesY - 1, (j + hi) >> shift);
-      for (int ty = ty0; ty <= ty1; ++ty)
-        for (int tx = tx0; tx <= tx1; ++tx) seen[std::size_t(ty) * lv.tilesX + tx] = 1;
-    }
-    if (y == height - 1) break;
-  }
+  mapPixelGrid(lv.layout, applyLimits(camera, hardLimits()), width, height, kPredictStep,
+               o.fastMath, [&](const float* px, const float* py, int n) {
+                 for (int k = 0; k < n; ++k) {
+                   const int i = int(std::floor(px[k] - half)), j = int(std::floor(py[k] - half));
+                   const int tx0 = std::max(0, (i - lo) >> shift),
+                             tx1 = std::min(lv.tilesX - 1, (i + hi) >> shift);
+                   const int ty0 = std::max(0, (j - lo) >> shift),
+                             ty1 = std::min(lv.tilesY - 1, (j + hi) >> shift);
+                   for (int ty = ty0; ty <= ty1; ++ty)
+                     for (int tx = tx0; tx <= tx1; ++tx) seen[std::size_t(ty) * lv.tilesX + tx] = 1;
+                 }
+               });
   std::vector<std::uint32_t> keys;
   for (std::size_t t = 0; t < seen.size(); ++t)
     if (seen[t]) keys.push_back(map.firstTile(level) + std::uint32_t(t));
@@ -93,6 +72,28 @@ void preload(const StreamedMap& map, const Camera& camera, const RenderOptions& 
 }
 
 }  // namespace
+
+void mapPixelGrid(const Layout& layout, const Camera& camera, int width, int height, int step,
+                  bool fastMath, const PixelGridRow& row) {
+  if (width < 1 || height < 1) return;
+  step = std::max(1, step);
+  const PixelRays rays(camera, width, height);
+  std::vector<double> xs;
+  for (int x = 0; x < width; x += step) xs.push_back(x + 0.5);
+  if (xs.back() != width - 0.5) xs.push_back(width - 0.5);
+  const std::size_t n = xs.size();
+  std::vector<float> dx(n), dy(n), dz(n), px(n), py(n);
+  for (int y = 0;; y = std::min(y + step, height - 1)) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3d d = rays.direction(xs[k], y + 0.5);
+      dx[k] = float(d.x), dy[k] = float(d.y), dz[k] = float(d.z);
+    }
+    detail::mapDirections(layout, fastMath, true, dx.data(), dy.data(), dz.data(), int(n),
+                          px.data(), py.data());
+    row(px.data(), py.data(), int(n));
+    if (y == height - 1) break;
+  }
+}
 
 WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera, const RenderOptions& o,
                                Frame& out, TileUse& use) {

@@ -7,6 +7,7 @@
 #include "engine/render/raycaster.hpp"
 
 #include <cstdint>
+#include <functional>
 
 namespace occ {
 
@@ -39,5 +40,15 @@ void renderFrameStreaming(const StreamedMap& map, const Camera& camera,
 // viewer's at-rest cast), which would otherwise request them only when it ends.
 void requestViewTiles(const StreamedMap& map, const Camera& camera, const RenderOptions& options,
                       int width, int height);
+
+// Maps a grid of the view's pixel rays (PixelRays, camera.hpp; the camera as given: limit it
+// first where it must be) to texel coordinates of `layout` as the ray caster maps them
+// (detail::mapDirections, SIMD, exact or `fastMath`): the pixel centres every `step` pixels along
+// each axis, and the last column and row. Calls row(px, py, n) once per grid row, top first, with
+// the row's n coordinates (the same n every row). What the view's rays reach, for the callers
+// that predict a view's tiles from it (requestViewTiles here, the GPU path's atlas).
+using PixelGridRow = std::function<void(const float* px, const float* py, int n)>;
+void mapPixelGrid(const Layout& layout, const Camera& camera, int width, int height, int step,
+                  bool fastMath, const PixelGridRow& row);
 
 }  // namespace occ

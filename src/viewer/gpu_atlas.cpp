@@ -1,7 +1,7 @@
 // The GPU renderer's tile atlas and page tables (gpu_atlas.hpp).
 #include "src/viewer/gpu_atlas.hpp"
 
-#include "engine/render/raycaster_detail.hpp"
+#include "engine/render/streamed_render.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -280,44 +280,25 @@ GpuAtlas::MapState& GpuAtlas::stateOf(const std::shared_ptr<const StreamedMap>& 
 
 void GpuAtlas::findNeeds(MapState& m, const StreamedMap& map, const Camera& camera, int level,
                          int w, int h) {
-  const Layout& layout = map.levels()[std::size_t(level)].layout;
-  const int W = layout.width(), H = layout.height(), shift = std::countr_zero(unsigned(tile_));
   const TileLevel& lv = map.levels()[std::size_t(level)];
+  const int W = lv.layout.width(), H = lv.layout.height(),
+            shift = std::countr_zero(unsigned(tile_));
   // A grid of rays no further apart than an eighth of a tile in pixels (8 at 64): with each
   // tile's neighbours, every pixel's footprint lies in a tile of the set wherever a pixel spans
   // up to 4 texels (the caster's level keeps it near 1, the layouts stretch it up to 2).
   const int step = std::clamp(tile_ / 8, 1, 8);
-  const ViewBasis b = cameraBasis(camera);
-  const Vec2d e = imagePlaneHalfExtent(camera, w, h);
-  const double sx = 2.0 * e.x / w, sy = 2.0 * e.y / h;
-  std::vector<double> xs;
-  for (int x = 0; x < w; x += step) xs.push_back(x + 0.5);
-  xs.push_back(w - 0.5);
-  const int n = int(xs.size());
-  dx_.resize(std::size_t(n)), dy_.resize(std::size_t(n)), dz_.resize(std::size_t(n));
-  px_.resize(std::size_t(n)), py_.resize(std::size_t(n));
   ++mark_;
   need_.clear();
-  for (int yi = 0;; yi += step) {
-    const double y = std::min(yi, h - 1) + 0.5, bb = e.y - y * sy;
-    for (int k = 0; k < n; ++k) {
-      const double a = xs[std::size_t(k)] * sx - e.x;
-      const Vec3d d = b.forward + b.up * bb + b.right * a;
-      dx_[std::size_t(k)] = float(d.x), dy_[std::size_t(k)] = float(d.y),
-      dz_[std::size_t(k)] = float(d.z);
-    }
-    detail::mapDirections(layout, false, true, dx_.data(), dy_.data(), dz_.data(), n, px_.data(),
-                          py_.data());
+  mapPixelGrid(lv.layout, camera, w, h, step, false, [&](const float* px, const float* py, int n) {
     for (int k = 0; k < n; ++k) {
       // NaN-safe: a NaN lands on 0.
-      const float fx = std::clamp(px_[std::size_t(k)] - 0.5f, 0.0f, float(W - 1));
-      const float fy = std::clamp(py_[std::size_t(k)] - 0.5f, 0.0f, float(H - 1));
+      const float fx = std::clamp(px[k] - 0.5f, 0.0f, float(W - 1));
+      const float fy = std::clamp(py[k] - 0.5f, 0.0f, float(H - 1));
       const int tx = std::min(int(fx >= 0.0f ? fx : 0.0f) >> shift, lv.tilesX - 1);
       const int ty = std::min(int(fy >= 0.0f ? fy : 0.0f) >> shift, lv.tilesY - 1);
       addWithNeighbours(map, map.key(level, tx, ty), need_, m.needMark, mark_);
     }
-    if (yi >= h - 1) break;
-  }
+  });
 }
 
 GLuint GpuAtlas::prepare(const std::shared_ptr<const StreamedMap>& mapPtr, const Camera& camera,

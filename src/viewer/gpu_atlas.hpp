@@ -118,7 +118,6 @@ class GpuAtlas {
   std::uint32_t mark_ = 0;  // stamps of the need sets, one per prepare
   int missing_ = 0, uploaded_ = 0;
   // Scratch of prepare (kept: no allocation per frame once grown).
-  std::vector<float> dx_, dy_, dz_, px_, py_;
   std::vector<std::uint32_t> need_, cacheNeed_, absent_, touch_, request_;
 };
 
