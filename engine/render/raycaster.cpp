@@ -164,6 +164,7 @@ struct Job {
   int nss;
   const float* ox;
   const float* oy;
+  const std::atomic<bool>* cancel;  // RenderOptions::cancel
 };
 
 // The rays of one chunk and one sample: what a slow lane needs to be mapped again.
@@ -294,8 +295,10 @@ void runFrame(const Map* maps, const Job& job, int threads) {
   const int h = job.out->height;
   const int bands = (h + kBandRows - 1) / kBandRows;
   auto body = [&](const tbb::blocked_range<int>& r) {
-    for (int b = r.begin(); b < r.end(); ++b)
+    for (int b = r.begin(); b < r.end(); ++b) {
+      if (job.cancel && job.cancel->load(std::memory_order_relaxed)) return;
       renderBand<Simd, S, Dup>(maps, job, b * kBandRows, std::min(h, (b + 1) * kBandRows));
+    }
   };
   if (threads == 1) {
     body(tbb::blocked_range<int>(0, bands));
@@ -374,7 +377,7 @@ void detail::renderTexels(const MapTexels& map, const Camera& camera, const Rend
   }
   float ox[kMaxSupersamples], oy[kMaxSupersamples];
   const int nss = supersampleOffsets(o.supersamples, ox, oy);
-  const Job job{&v, tex, level, map.count, map.use, &out, nss, ox, oy};
+  const Job job{&v, tex, level, map.count, map.use, &out, nss, ox, oy, o.cancel};
   const int threads = resolveThreads(o.threads);
   if (simd)
     dispatch<true>(map, job, o, threads);

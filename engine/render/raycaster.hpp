@@ -13,6 +13,7 @@
 #include "engine/maps/tile_cache.hpp"
 #include "engine/render/camera.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -35,6 +36,9 @@ struct RenderOptions {
   bool fastMath = false;          // approximate atan2 / reciprocal square root (error bound in
                                   // raycaster.cpp: kFastMathMaxTexelError)
   int threads = 0;                // 0 = all cores
+  // When set and true, the frame stops at its next band of rows, its pixels left undefined: a
+  // background cast whose result is no longer wanted gives the cores (and the frame lock) back.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The worst-case position error, in texels, that fastMath adds to a lookup (for any map of up to
@@ -87,6 +91,11 @@ void renderFrame(const RenderMap& map, const Camera& camera, const RenderOptions
 // both ways of rendering). Holds the cache's frame lock (shared) for the frame's duration.
 void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptions& options,
                  Frame& out, TileUse& use);
+// The same, every ray drawn from `level` (0 <= level < map.levelCount()) instead of the view's
+// own: as a frame whose view asks for that level draws, bit for bit. For a streaming frame whose
+// own level is mostly missing (renderFrameStreaming).
+void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptions& options,
+                 Frame& out, TileUse& use, int level);
 
 // The mip level renderFrame uses for this view (0 = full resolution).
 int mipLevelFor(const RenderMap& map, const Camera& camera, const RenderOptions& options, int width,

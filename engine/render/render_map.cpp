@@ -192,6 +192,11 @@ void renderFrame(const RenderMap& map, const Camera& camera, const RenderOptions
 
 void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptions& o, Frame& out,
                  TileUse& use) {
+  renderFrame(map, camera, o, out, use, mipLevelFor(map, camera, o, out.width, out.height));
+}
+
+void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptions& o, Frame& out,
+                 TileUse& use, int level) {
   const TileCache& cache = map.cache();
   detail::MapTexels mt;
   mt.count = map.levelCount();
@@ -215,8 +220,7 @@ void renderFrame(const StreamedMap& map, const Camera& camera, const RenderOptio
   use.begin(map.tileCount());
   {
     std::shared_lock<FrameLock> frame(cache.frameLock());
-    detail::renderTexels(mt, camera, o, mipLevelFor(map, camera, o, out.width, out.height), out,
-                         true);
+    detail::renderTexels(mt, camera, o, level, out, true);
   }
   use.finish();
 }

@@ -5,6 +5,7 @@
 #include "engine/render/raycaster_detail.hpp"
 
 #include <bit>
+#include <shared_mutex>
 
 #include <algorithm>
 #include <cmath>
@@ -48,6 +49,41 @@ std::vector<std::uint32_t> predictTiles(const StreamedMap& map, const Camera& ca
   for (std::size_t t = 0; t < seen.size(); ++t)
     if (seen[t]) keys.push_back(map.firstTile(level) + std::uint32_t(t));
   return keys;
+}
+
+// The grid on which a streaming frame checks what of its level is resident (pixels: a tile of the
+// view's level spans 32 or more), and the share of its rays that must find their tile resident
+// for the frame to draw from that level (the others take the per-lane path: 25 times the cost
+// of a ray that does not).
+constexpr int kCheckStep = 32;
+constexpr int kDrawShare16 = 15;  // of 16
+
+// The level a streaming frame draws from: the view's when almost all of the tiles its rays hit
+// there are resident, else the finest coarser one where they are (the view's when none is).
+int streamingLevel(const StreamedMap& map, const Camera& camera, const RenderOptions& o, int width,
+                   int height, int view) {
+  const Camera c = applyLimits(camera, hardLimits());
+  const int shift = std::countr_zero(unsigned(map.cache().tileSize()));
+  std::shared_lock<FrameLock> frame(map.cache().frameLock());
+  for (int l = view; l < map.levelCount(); ++l) {
+    const TileLevel& lv = map.levels()[std::size_t(l)];
+    const float W = float(lv.layout.width() - 1), H = float(lv.layout.height() - 1);
+    const std::int32_t* pages = map.pages(l);
+    int hit = 0, all = 0;
+    mapPixelGrid(lv.layout, c, width, height, kCheckStep, o.fastMath,
+                 [&](const float* px, const float* py, int n) {
+                   for (int k = 0; k < n; ++k) {
+                     // NaN-safe: a NaN lands on 0.
+                     const float fx = std::clamp(px[k], 0.0f, W), fy = std::clamp(py[k], 0.0f, H);
+                     const int tx = std::min(int(fx >= 0.0f ? fx : 0.0f) >> shift, lv.tilesX - 1);
+                     const int ty = std::min(int(fy >= 0.0f ? fy : 0.0f) >> shift, lv.tilesY - 1);
+                     hit += pages[ty * lv.tilesX + tx] >= 0;
+                   }
+                   all += n;
+                 });
+    if (hit * 16 >= all * kDrawShare16) return l;
+  }
+  return view;
 }
 
 // Loads the predicted tiles that are not resident, so that the first render usually finds every
@@ -139,11 +175,24 @@ void requestViewTiles(const StreamedMap& map, const Camera& camera, const Render
   if (!keys.empty()) cache.request(map, keys);
 }
 
-void renderFrameStreaming(const StreamedMap& map, const Camera& camera, const RenderOptions& o,
-                          Frame& out, TileUse& use) {
-  renderFrame(map, camera, o, out, use);
-  map.cache().touch(map, use.touched());
-  map.cache().request(map, use.missed());
+StreamedFrame renderFrameStreaming(const StreamedMap& map, const Camera& camera,
+                                   const RenderOptions& o, Frame& out, TileUse& use) {
+  TileCache& cache = map.cache();
+  StreamedFrame r;
+  r.viewLevel = mipLevelFor(map, camera, o, out.width, out.height);
+  r.level = streamingLevel(map, camera, o, out.width, out.height, r.viewLevel);
+  renderFrame(map, camera, o, out, use, r.level);
+  cache.touch(map, use.touched());
+  cache.request(map, use.missed());
+  r.missing = int(use.missed().size());
+  if (r.level != r.viewLevel) {
+    std::vector<std::uint32_t> keys =
+        predictTiles(map, camera, o, out.width, out.height, r.viewLevel);
+    std::erase_if(keys, [&](std::uint32_t k) { return cache.resident(map, k); });
+    cache.request(map, keys);
+    r.missing += int(keys.size());
+  }
+  return r;
 }
 
 }  // namespace occ

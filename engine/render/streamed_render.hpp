@@ -28,11 +28,23 @@ struct WaitedFrame {
 WaitedFrame renderFrameWaiting(const StreamedMap& map, const Camera& camera,
                                const RenderOptions& options, Frame& out, TileUse& use);
 
+struct StreamedFrame {
+  int viewLevel = 0;  // the level the view asks for (mipLevelFor)
+  int level = 0;      // the level it was drawn from: coarser while the view's is mostly missing
+  int missing = 0;    // tiles of the view's level it lacked (drawn coarser), requested
+  bool sharp() const { return missing == 0 && level == viewLevel; }
+};
+
 // Renders once without waiting, then marks what the frame sampled as used (touch) and asks for
-// what it missed (request). Once per displayed frame, after all its maps, the caller publishes
-// what has loaded (TileCache::publish) and ends the frame (TileCache::endFrame).
-void renderFrameStreaming(const StreamedMap& map, const Camera& camera,
-                          const RenderOptions& options, Frame& out, TileUse& use);
+// what it missed (request). The frame is drawn from the view's level when the tiles its rays hit
+// there (sampled on a coarse grid) are almost all resident; else from the finest coarser level
+// whose are, and the view level's predicted tiles are requested (a transition's first frame of a
+// map whose view-level tiles are not cached: a fast pass over its resident coarse levels, where
+// drawing from the view's level would send every ray down the per-lane fallback). Once per
+// displayed frame, after all its maps, the caller publishes what has loaded
+// (TileCache::publish) and ends the frame (TileCache::endFrame).
+StreamedFrame renderFrameStreaming(const StreamedMap& map, const Camera& camera,
+                                   const RenderOptions& options, Frame& out, TileUse& use);
 
 // Asks the cache (TileCache::request) for the tiles of the view's level that a frame of it will
 // sample, predicted from its rays, before the frame is drawn: their decodes start now instead of

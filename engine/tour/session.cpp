@@ -52,6 +52,13 @@ Session::Session(std::shared_ptr<const Tour> tour, NodeCache& cache, SessionOpti
   options_.maxLayers = std::max(2, options_.maxLayers);
   target_.node = tour_->start;
   target_.base = limited(target_.node, node().view);
+  // Streaming (the window): the transition layer's frame is made now, not at the first
+  // transition, whose first frame would otherwise fault its pages in (12 MiB at 1280 x 800:
+  // 30-40 ms of the cast on this 2-core virtual machine).
+  if (!options_.waitForTiles) {
+    scratch_.width = options_.width, scratch_.height = options_.height;
+    scratch_.rgb.assign(std::size_t(options_.width) * options_.height * 3, 0.0f);
+  }
   updateCache();
 }
 
@@ -430,14 +437,19 @@ SessionRenderInfo Session::render(const RenderOptions& ro, Frame& out) {
     Frame& f = k == 0 ? out : scratch_;
     f.width = w, f.height = h;
     TileUse& u = use(k);
+    const bool target = l.node == target_.node && drawn[k].target;
     if (options_.waitForTiles) {
       const WaitedFrame wf = renderFrameWaiting(map, l.camera, ro, f, u);
       info.tileWaitSeconds += wf.waitSeconds;
+      if (target) info.targetSharp = u.missed().empty();
     } else {
-      renderFrameStreaming(map, l.camera, ro, f, u);
-      info.tilesMissing += int(u.missed().size());
+      const StreamedFrame sf = renderFrameStreaming(map, l.camera, ro, f, u);
+      info.tilesMissing += sf.missing;
+      if (target) {
+        info.targetSharp = sf.sharp();
+        info.targetLevel = sf.level, info.targetViewLevel = sf.viewLevel;
+      }
     }
-    if (l.node == target_.node && drawn[k].target) info.targetSharp = u.missed().empty();
     if (k == 0) {
       if (scale != 1.0f)
         for (auto& v : out.rgb) v *= scale;

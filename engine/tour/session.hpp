@@ -74,6 +74,9 @@ struct SessionRenderInfo {
   bool sharp = true;           // every layer drew from its own level (nothing missing)
   bool drewTarget = false;     // the current node's map was drawn (from any level)
   bool targetSharp = false;    // ... and from its own level everywhere
+  // Streaming: the level the current node's map was drawn from, and the level its view asks
+  // for (coarser while that one's tiles are mostly loading); -1 when not drawn.
+  int targetLevel = -1, targetViewLevel = -1;
   // Streaming: tiles that failed to decode since the last frame, each reported once.
   std::vector<std::string> tileErrors;
 };

@@ -22,16 +22,19 @@ bool Viewer::startRestJob(const FramePlan& plan) {
   const int w = session_.options().width, h = session_.options().height;
   // The node's exposure scales the linear frame as Session::render does for one layer.
   const float scale = float(std::exp2(session_.node().exposure));
-  const RenderOptions ro = plan.options;
+  RenderOptions ro = plan.options;
+  rest_.cancel = false;
+  ro.cancel = &rest_.cancel;
   // The tiles it will miss, asked for now: they decode while it casts.
   requestViewTiles(*map, cam, ro, w, h);
   Frame* out = &rest_.frame;
   TileUse* use = &rest_.use;
-  rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out, use] {
+  bool* sharp = &rest_.sharp;
+  rest_.done = std::async(std::launch::async, [map, cam, ro, w, h, scale, out, use, sharp] {
     // Never waits for tiles: what is missing is drawn coarser and requested (the window's next
     // frames publish it).
     out->width = w, out->height = h;
-    renderFrameStreaming(*map, cam, ro, *out, *use);
+    *sharp = renderFrameStreaming(*map, cam, ro, *out, *use).sharp();
     if (scale != 1.0f)
       for (float& v : out->rgb) v *= scale;
     glfwPostEmptyEvent();  // wakes the event wait of idle() (thread-safe in GLFW)
@@ -45,12 +48,12 @@ void Viewer::collectRestJob() {
   rest_.done.get();
   rest_.active = false;
   // Tiles the rest frame asked for appear in the next one (this thread drives the cache's frames).
-  const bool sharp = rest_.use.missed().empty();
+  const bool sharp = rest_.sharp && !rest_.cancel;
   tiles_.publish();
   tiles_.endFrame();
   // Shown only if the view is still the one it was cast for (else the next rest casts anew).
   const FramePlan now_ = input_.plan();
-  if (rest_.key == input_.viewKey() && now_.atRest) {
+  if (rest_.key == input_.viewKey() && now_.atRest && !rest_.cancel) {
     std::swap(frame_, rest_.frame);
     lastRenderMs_ = (now() - rest_.started) * 1e3;
     lastAtRest_ = true;

@@ -126,6 +126,10 @@ class Viewer {
     std::future<void> done;
     Frame frame;
     TileUse use;
+    bool sharp = false;  // the cast drew its view's level everywhere
+    // Set when a frame is cast in line meanwhile (the view moved on): the cast stops at its next
+    // band instead of holding the caster's threads, which the in-line frame would wait for.
+    std::atomic<bool> cancel{false};
     ViewerInput::ViewKey key;
     FramePlan plan;
     double started = 0.0;

@@ -266,6 +266,8 @@ void Viewer::frame(double dt) {
   const bool inBackground = !gpu_ && plan.render && plan.atRest && opt_.frames == 0 &&
                             (rest_.active || startRestJob(plan));
   if (plan.render && !inBackground) {
+    // Not at rest: a rest cast in flight is for a view that is gone; it gives the cores back.
+    if (rest_.active) rest_.cancel = true;
     const double t0 = now();
     bool mapMissing = false, sharp = true;
     shownGpu_ = gpu_ && castGpu(plan, mapMissing, sharp);

@@ -91,6 +91,45 @@ TEST(StreamedMap, DrawsWhatTheFlatMapDrawsWithDuplicationSupersamplingAndAStream
     }
 }
 
+TEST(StreamedMap, AColdStreamingFrameDrawsTheResidentLevelAtOnceThenTheViewsLevel) {
+  // Level 1 streams, levels 2 and coarser are resident from the open; nothing of level 1 is.
+  const EnvMap m = noiseMap(LayoutKind::Octahedral, kTwoPi / 2048);
+  const auto flat = RenderMap::prepare(m), flat2 = RenderMap::prepare(nextLevel(nextLevel(m)));
+  TileCache cache(256 << 20, 16, 2);
+  auto map = cache.open(memoryTileSource(m, 16));
+  ASSERT_EQ(map->residentLevel(), 2);
+  const Camera wide{60, 20, 80};
+  const RenderOptions o = options(Sampling::Bilinear, true);
+  const int w = 200, h = 120;
+  Frame f;
+  f.width = w, f.height = h;
+  TileUse use;
+  // The first frame: all of it from level 2, as a frame of that level draws it, bit for bit.
+  StreamedFrame r = renderFrameStreaming(*map, wide, o, f, use);
+  EXPECT_EQ(r.viewLevel, 1);
+  EXPECT_EQ(r.level, 2);
+  EXPECT_FALSE(r.sharp());
+  EXPECT_TRUE(use.missed().empty());
+  for (std::uint32_t k : use.touched()) EXPECT_GE(k, map->firstTile(2));
+  EXPECT_EQ(firstDifference(f, flatFrame(*flat2, wide, options(Sampling::Bilinear), w, h)), "");
+  // It asked for the view's tiles of level 1: their prediction.
+  const int asked = r.missing;
+  EXPECT_GT(asked, 20);
+  // A few of them in: still level 2 (drawing level 1 would send most rays down the slow path).
+  EXPECT_EQ(cache.publish(3, true), 3);
+  cache.endFrame();
+  r = renderFrameStreaming(*map, wide, o, f, use);
+  EXPECT_EQ(r.level, 2);
+  EXPECT_EQ(r.missing, asked - 3);
+  // All in: level 1, sharp, the flat map's frame.
+  cache.publish(1 << 30, true);
+  cache.endFrame();
+  r = renderFrameStreaming(*map, wide, o, f, use);
+  EXPECT_EQ(r.level, 1);
+  EXPECT_TRUE(r.sharp()) << r.missing << " missing";
+  EXPECT_EQ(firstDifference(f, flatFrame(*flat, wide, o, w, h)), "");
+}
+
 // The working set of a view at level 0 (the tiles a waited frame touched).
 std::vector<std::uint32_t> workingSet(const StreamedMap& map, const Camera& c,
                                       const RenderOptions& o, int w, int h) {

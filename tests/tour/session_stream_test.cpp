@@ -141,6 +141,9 @@ TEST(SessionStream, StreamedFramesSharpenAfterATransitionReproducibly) {
   EXPECT_FALSE(a.info[0].drewTarget);
   EXPECT_TRUE(a.info[1].drewTarget);
   EXPECT_FALSE(a.info[1].targetSharp);
+  // ... all of it from a resident coarse level, not its view's level lane by lane.
+  EXPECT_GT(a.info[1].targetLevel, a.info[1].targetViewLevel);
+  EXPECT_GE(a.info[1].targetViewLevel, 0);
   EXPECT_EQ(a.stats.waitSeconds, 0.0);
   int publishedMax = 0;
   for (const auto& i : a.info) publishedMax = std::max<int>(publishedMax, int(i.tilesRead));
@@ -163,6 +166,7 @@ TEST(SessionStream, StreamedFramesSharpenAfterATransitionReproducibly) {
   for (int k = sharpFrom; k < after; ++k) {
     EXPECT_TRUE(same(a.frames[k], ref.frames[k])) << "frame " << k;
     EXPECT_TRUE(a.info[k].sharp) << "frame " << k;
+    EXPECT_EQ(a.info[k].targetLevel, a.info[k].targetViewLevel) << "frame " << k;
   }
   std::printf(
       "streamed %d tiles a frame: coarser for %d frames after the transition, sharp from "
