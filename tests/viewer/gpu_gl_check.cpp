@@ -319,8 +319,10 @@ TEST_F(Gl, AMapLargerThanTheAtlasStreamsThroughIt) {
       Frame streamed;
       streamed.width = kW, streamed.height = kH;
       TileUse use;
-      renderFrameStreaming(*map, cam, o, streamed, use);
-      EXPECT_FALSE(use.missed().empty());
+      const StreamedFrame sf = renderFrameStreaming(*map, cam, o, streamed, use);
+      EXPECT_FALSE(sf.sharp());
+      EXPECT_GT(sf.level, sf.viewLevel);  // all of it from a resident coarser level
+      EXPECT_GT(sf.missing, 0);
       EXPECT_GE(psnr(g, streamed), 45.0);
       EXPECT_LT(psnr(g, cpu), psnr(g, streamed) - 3.0);
     }
