@@ -363,9 +363,7 @@ TileUse& Session::use(std::size_t k) {
 }
 
 void Session::prefetchArrivals(const RenderOptions& ro) {
-  // Once per node reached: the tiles each link's arrival view needs at its level, drawn (into
-  // scratch, at a quarter of the rays: pixel duplication picks the same level) from what is
-  // resident and requested, never touched (so never pinned: later frames may evict them).
+  // Drawn at a quarter of the rays: pixel duplication picks the same level.
   if (probed_ == target_.node || transition_) return;
   RenderOptions probe = ro;
   probe.pixelDuplication = true;

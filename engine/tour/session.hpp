@@ -132,6 +132,12 @@ class Session {
   double time() const { return time_; }  // seconds advanced so far
   // Streaming: whether to request the tiles of each link's arrival view (SessionOptions).
   void setPrefetchArrivalTiles(bool on) { options_.prefetchArrivalTiles = on; }
+  // Streaming: requests the tiles each link's arrival view needs at its level, once per node
+  // reached (drawn at a quarter of the rays from what is resident, into scratch; requested, never
+  // pinned). render() calls it after every streaming frame when prefetchArrivalTiles is on; a
+  // renderer that draws drawnLayers() itself (the window's GPU path) calls it after its frame,
+  // before the tile cache publishes.
+  void prefetchArrivals(const RenderOptions& ro);
 
   // ---- Output ------------------------------------------------------------------------------
   // Renders what is on screen into `out` (options().width x height): linear HDR, each layer
@@ -184,7 +190,6 @@ class Session {
   void updateCache();
   Camera displayedTargetCamera() const;
   Camera arrivalCamera(int hotspot) const;
-  void prefetchArrivals(const RenderOptions& ro);
   TileUse& use(std::size_t k);
 
   std::shared_ptr<const Tour> tour_;

@@ -34,8 +34,9 @@ void Viewer::dropGpu(const std::string& why) {
 }
 
 // The layers Session::render would draw (Session::drawnLayers: the same maps, waits and weights),
-// drawn by the GPU; then, as after a CPU frame, the tile cache's loaded tiles published and its
-// frame ended. An empty frame (no map in memory) is the CPU's black frame.
+// drawn by the GPU; then, as after a CPU frame, the arrival views' tiles requested, the tile
+// cache's loaded tiles published and its frame ended. An empty frame (no map in memory) is the
+// CPU's black frame.
 bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp) {
   SessionRenderInfo info;
   const auto drawn = session_.drawnLayers(info);
@@ -51,7 +52,12 @@ bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp) {
     dropGpu(e.what());
     return false;
   }
-  if (!so.waitForTiles) info.tilesRead = tiles_.publish(so.publishPerFrame, so.publishInOrder);
+  if (!so.waitForTiles) {
+    // As Session::render does after a streaming frame: the arrival views' tiles are asked for
+    // at the node before the click, so a transition's first frames are not drawn coarser.
+    if (so.prefetchArrivalTiles) session_.prefetchArrivals(plan.options);
+    info.tilesRead = tiles_.publish(so.publishPerFrame, so.publishInOrder);
+  }
   for (const std::string& e : tiles_.takeErrors()) std::cerr << "occ view: " << e << "\n";
   tiles_.endFrame();
   info.layersRendered = int(layers.size());

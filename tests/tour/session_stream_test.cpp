@@ -67,8 +67,10 @@ struct Walk {
 
 // Frames of the walk a -> b: at a (streaming: until sharp, then `settle` frames more), then the
 // click and `after` frames. prefetch: the session requests the arrival views' tiles at a.
-Walk walk(std::int64_t budgetMib, int streamTiles, int after, bool prefetch = false,
-          int settle = 0) {
+// callerPrefetches: the session's own prefetch is off and the caller calls prefetchArrivals
+// after each frame at a, as a renderer that draws the session's layers itself does.
+Walk walk(std::int64_t budgetMib, int streamTiles, int after, bool prefetch = false, int settle = 0,
+          bool callerPrefetches = false) {
   TileCache tiles(budgetMib << 20);
   NodeCacheOptions co;
   co.tiles = &tiles;
@@ -93,7 +95,10 @@ Walk walk(std::int64_t budgetMib, int streamTiles, int after, bool prefetch = fa
     s.render(ro, f);  // at a; settles its tiles when streaming
     for (int k = 0; k < 200 && streamTiles >= 0 && !s.render(ro, f).sharp; ++k) {
     }
-    for (int k = 0; k < settle; ++k) s.render(ro, f);
+    for (int k = 0; k < settle; ++k) {
+      s.render(ro, f);
+      if (callerPrefetches) s.prefetchArrivals(ro);
+    }
     EXPECT_TRUE(s.follow("to-b"));
     for (int k = 0; k < after; ++k) {
       r.info.push_back(s.render(ro, f));
@@ -180,4 +185,9 @@ TEST(SessionStream, ArrivalTilesArePrefetchedAtTheNodeBefore) {
   EXPECT_LT(warm.info[1].tilesMissing * 4, cold.info[1].tilesMissing)
       << "cold " << cold.info[1].tilesMissing << " tiles missing, prefetched "
       << warm.info[1].tilesMissing;
+  // The window's GPU path draws the layers itself and asks for the arrival tiles the same way.
+  const Walk byCaller = walk(1024, 6, 2, false, 60, true);
+  EXPECT_LT(byCaller.info[1].tilesMissing * 4, cold.info[1].tilesMissing)
+      << "cold " << cold.info[1].tilesMissing << " tiles missing, prefetched by the caller "
+      << byCaller.info[1].tilesMissing;
 }
