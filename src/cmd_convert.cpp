@@ -161,7 +161,7 @@ occ::cli::Register reg{
        });
        auto* memory = app.add_option("--memory", o->memoryMiB,
                                      "Memory budget, MiB: the output is written in bands within "
-                                     "it (one band and the map's level 1, as float); the input is "
+                                     "it (two bands and the map's level 1, as float); the input is "
                                      "read whole as float and may take twice the budget")
                           ->check(CLI::Range(1.0, 1048576.0))
                           ->capture_default_str();
@@ -247,7 +247,7 @@ int run(const Options& o) {
   if (outBytes > budget)
     throw Failure(o.out + ": writing a " + std::to_string(dst.width()) + " x " +
                   std::to_string(dst.height()) + " map needs " +
-                  occ::formatFixed(double(outBytes) / double(1 << 20), 2) + " MiB (one band and level 1 as float), more than the budget of " +
+                  occ::formatFixed(double(outBytes) / double(1 << 20), 2) + " MiB (two bands and level 1 as float), more than the budget of " +
                   std::to_string(budget >> 20) + " MiB (--memory)");
 
   // The pixel type is chosen before any texel is written, from the input: every filter's

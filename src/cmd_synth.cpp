@@ -85,7 +85,7 @@ occ::cli::Register reg{
            ->capture_default_str();
        app.add_option("--memory", a->memoryMiB,
                       "Memory budget, MiB: a map that fits is rendered whole (float RGB), a "
-                      "larger one in bands straight into its file (one band and its level 1 "
+                      "larger one in bands straight into its file (two bands and its level 1 "
                       "must fit, as float)")
            ->check(CLI::Range(1.0, 1048576.0))
            ->capture_default_str();
@@ -163,7 +163,7 @@ int run(const Args& a) {
     throw occ::cli::Failure(a.scene + ": writing a " + std::to_string(layout.width()) + " x " +
                             std::to_string(layout.height()) + " map needs " +
                             occ::formatFixed(double(need) / double(1 << 20), 2) +
-                            " MiB (one band and level 1 as float), more than the budget of " +
+                            " MiB (two bands and level 1 as float), more than the budget of " +
                             std::to_string(budget >> 20) + " MiB (--memory)");
   const double bound = occ::radianceBound(scene);
 

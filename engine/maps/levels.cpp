@@ -5,6 +5,7 @@
 #include <Imath/half.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -199,28 +200,44 @@ Imath::half toHalf(float v) {
 struct NextLevelStream::Impl {
   Impl(const Layout& finer, bool half) : plan(finer), storeHalf(half) {
     if (storeHalf)
-      halves.resize(std::size_t(plan.coarse.texelCount()) * 3);
+      halves.resize(std::size_t(plan.coarse.texelCount()) * 3);  // every value written once
     else
       level = allocateEnvMap(plan.coarse, Fill::None);
     const int w = plan.coarse.width(), h = plan.coarse.height();
     const int fw = plan.fine.width(), fh = plan.fine.height();
+    // The exact texels row by row (from every core: exactTapAt maps in double), then their taps.
+    std::vector<std::vector<int>> columns(static_cast<std::size_t>(h));
+    tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+      for (int j = r.begin(); j != r.end(); ++j)
+        for (int i = 0; i < w; ++i)
+          if (plan.exact(i, j)) columns[std::size_t(j)].push_back(i);
+    });
+    std::size_t count = 0;
+    for (const auto& c : columns) count += c.size();
+    exact.reserve(count);
     for (int j = 0; j < h; ++j)
-      for (int i = 0; i < w; ++i) {
-        if (!plan.exact(i, j)) continue;
-        const auto texel = std::uint32_t(exact.size());
-        exact.push_back({i, j});
-        for (int q = 0; q < 4; ++q) {
-          const Vec2d p = plan.exactTapAt(i, j, q);
-          const Tap t = tapAt(fw, fh, p.x, p.y);
-          const std::uint32_t slot = (texel * 4 + std::uint32_t(q)) * 4;
-          taps.push_back(t);
-          needs.push_back({t.j, t.i, slot});
-          needs.push_back({t.j, t.i1, slot + 1});
-          needs.push_back({t.j1, t.i, slot + 2});
-          needs.push_back({t.j1, t.i1, slot + 3});
-        }
-      }
-    std::sort(needs.begin(), needs.end(), [](const Need& a, const Need& b) { return a.y < b.y; });
+      for (const int i : columns[std::size_t(j)]) exact.push_back({i, j});
+    columns = {};
+    taps.resize(count * 4);
+    needs.resize(count * 16);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t e = r.begin(); e != r.end(); ++e)
+                          for (int q = 0; q < 4; ++q) {
+                            const Vec2d p = plan.exactTapAt(exact[e][0], exact[e][1], q);
+                            const Tap t = tapAt(fw, fh, p.x, p.y);
+                            const std::size_t k = e * 4 + std::size_t(q);
+                            const auto slot = std::uint32_t(k * 4);
+                            taps[k] = t;
+                            needs[k * 4] = {t.j, t.i, slot};
+                            needs[k * 4 + 1] = {t.j, t.i1, slot + 1};
+                            needs[k * 4 + 2] = {t.j1, t.i, slot + 2};
+                            needs[k * 4 + 3] = {t.j1, t.i1, slot + 3};
+                          }
+                      });
+    // Any order of equal rows: each need writes its own slot.
+    tbb::parallel_sort(needs.begin(), needs.end(),
+                       [](const Need& a, const Need& b) { return a.y < b.y; });
     values.resize(exact.size() * 4 * 4 * 3);
   }
 
@@ -231,14 +248,14 @@ struct NextLevelStream::Impl {
   };
   Plan plan;
   bool storeHalf;
-  EnvMap level;                           // the coarser level, or
-  std::vector<Imath::half> halves;        // its rows as half (storeHalf)
-  std::vector<std::array<int, 2>> exact;  // (i, j) of the exact texels
-  std::vector<Tap> taps;                  // 4 per exact texel
-  std::vector<Need> needs;                // by row
-  std::vector<float> values;              // 4 texels of 3 floats per tap
+  EnvMap level;                                                        // the coarser level, or
+  std::vector<Imath::half, DefaultInitAllocator<Imath::half>> halves;  // its rows as half
+  std::vector<std::array<int, 2>> exact;                               // (i, j) of the exact texels
+  std::vector<Tap> taps;                                               // 4 per exact texel
+  std::vector<Need> needs;                                             // by row
+  std::vector<float> values;  // 4 texels of 3 floats per tap
   std::size_t nextNeed = 0;
-  std::vector<float> window;  // finer rows windowLo .. received - 1
+  std::vector<float> window;  // finer rows windowLo .. (the last band's first row) - 1
   int windowLo = 0, received = 0, nextRow = 0;
 };
 
@@ -267,7 +284,6 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
                       }
                     });
   s.nextNeed = n;
-  s.window.insert(s.window.end(), rgb, rgb + std::size_t(rows) * fw3);
   s.received = end;
   // The coarse rows whose finer rows are all here.
   const int h = plan.coarse.height();
@@ -278,7 +294,11 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
     if (ty.n > 0 && ty.first + ty.n > end) break;
     ++last;
   }
-  auto finerRow = [&](int y) { return s.window.data() + std::size_t(y - s.windowLo) * fw3; };
+  // Rows of this band are read where they are; the window holds the few before it.
+  auto finerRow = [&](int y) {
+    return y >= firstRow ? rgb + std::size_t(y - firstRow) * fw3
+                         : s.window.data() + std::size_t(y - s.windowLo) * fw3;
+  };
   tbb::parallel_for(tbb::blocked_range<int>(s.nextRow, last, 4),
                     [&](const tbb::blocked_range<int>& r) {
                       std::vector<float> row(fw3), coarse(s.storeHalf ? cw3 : 0);
@@ -296,10 +316,12 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
                       }
                     });
   s.nextRow = last;
-  // Keep the finer rows from the first the next coarse row reaches.
+  // Keep the finer rows from the first the next coarse row reaches (two or three).
   const int keep = last < h ? std::min(end, plan.ay.taps[std::size_t(last)].first) : end;
-  s.window.erase(s.window.begin(),
-                 s.window.begin() + std::ptrdiff_t(std::size_t(keep - s.windowLo) * fw3));
+  std::vector<float> kept(std::size_t(end - keep) * fw3);
+  for (int y = keep; y < end; ++y)
+    std::copy_n(finerRow(y), fw3, kept.data() + std::size_t(y - keep) * fw3);
+  s.window = std::move(kept);
   s.windowLo = keep;
 }
 

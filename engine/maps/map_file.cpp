@@ -378,7 +378,10 @@ EnvMap readMap(const std::string& path, std::int64_t maxBytes, const ProgressFn&
     const Imath::Box2i dw = h.dataWindow();
     if (dw.max.x - dw.min.x + 1 != header.width || dw.max.y - dw.min.y + 1 != header.height)
       throw MapError(path + ": header changed while reading");
-    resizeZeroed(map.rgb, std::size_t(header.width) * header.height * 3);
+    // Not zeroed: readPixels writes every value of the data window (a channel the file lacks
+    // gets its fill value), and a missing chunk throws; the pages are faulted in by OpenEXR's
+    // threads as they decode (zeroing 1.5 GiB first cost a 16K panorama 0.4 s of CPU).
+    resizeZeroed(map.rgb, std::size_t(header.width) * header.height * 3, Fill::None);
     // The frame buffer's origin is the data window's corner (which may be anywhere).
     char* base = reinterpret_cast<char*>(map.rgb.data()) -
                  (std::ptrdiff_t(dw.min.y) * header.width + dw.min.x) * std::ptrdiff_t(3 * sizeof(float));

@@ -2,7 +2,10 @@
 // over in bands of rows, for maps whose level 0 does not fit in memory (a 32768-wide panorama's
 // is 7.7 GiB as float). Each band's tiles are compressed and written as it arrives, and level 1
 // is computed from the bands as they pass (NextLevelStream); the coarser levels follow at the
-// end. The file is byte for byte the one writeMap writes of the same map.
+// end. Two threads of work overlap: the next band is filled while this one's level 1 rows are
+// made and its tiles compressed (on OpenEXR's threads), and each coarser level is made while
+// the one before is compressed. The file is byte for byte the one writeMap writes of the same
+// map.
 #pragma once
 
 #include "engine/maps/env_map.hpp"
@@ -25,17 +28,18 @@ using MapBandFn = std::function<void(int firstRow, int rows, float* rgb)>;
 int mapBandRows(const Layout& layout, int bandRows, int tileSize);
 
 // The band rows (before mapBandRows) a writer within `budget` bytes asks for: bands of at most
-// an eighth of the budget and 32 MiB as float (larger ones save nothing measurable), at least
-// one row.
+// a sixteenth of the budget and 16 MiB as float (two are held; larger ones save nothing
+// measurable), at least one row.
 int bandRowsFor(const Layout& layout, std::int64_t budget);
 
-// What writeMapInBands holds at most, in bytes, for bands of bandRows (mapBandRows) rows: the
-// band, level 1 whole and the tiles of a row being written, all as float.
+// What writeMapInBands holds at most, in bytes, for bands of bandRows (mapBandRows) rows: two
+// bands, level 1 whole and the tiles of a row being written, all as float.
 std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize);
 
 // Writes the map of `layout` (guard kRenderGuard; MapError otherwise) and meta (meta.pixelType
 // picks half or float, as writeMap) atomically to path, asking fill for level 0 band by band
-// from row 0 (mapBandRows rows a band, the last one shorter). Memory: one band of level 0 and
+// from row 0 (mapBandRows rows a band, the last one shorter), from one thread other than the
+// caller's at a time, each call after the previous one returned. Memory: two bands of level 0 and
 // level 1 whole as float (a quarter of level 0), plus the texels of level 1's guard ring and
 // clover's diagonals, which are taken through the mapping from anywhere in level 0. Reports the
 // fraction written from the calling thread (after each band, then each row of tiles of the

@@ -171,8 +171,8 @@ TEST(CliConvert, UsageErrorsExitTwo) {
       << guard.err;
 }
 
-// The budget (--memory MiB, or --max-memory GiB): the output is written in bands, one band and
-// its level 1 must fit; the input is held whole as float and may take twice the budget.
+// The budget (--memory MiB, or --max-memory GiB): the output is written in bands, two bands (one
+// filled while the other is written) and its level 1 must fit; the input is held whole as float and may take twice the budget.
 TEST(CliConvert, MemoryBudget) {
   const std::string in = test::tmpPath("pano.exr"), out = test::tmpPath("out.exr");
   writeImage(in, 1024, 512, 3, OIIO::TypeDesc::FLOAT,
@@ -180,10 +180,11 @@ TEST(CliConvert, MemoryBudget) {
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 2"), in, out,
                 "more than the budget of 4 MiB");
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --max-memory 0.001"), in, out, "budget");
-  // The input fits twice 3 MiB; the 1032 x 668 output's level 1 and a band of 64 rows do not.
-  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 3"), out, out,
-                "needs 3.55 MiB (one band and level 1 as float), more than the budget of 3 MiB");
-  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --memory 4");
+  // The input fits twice 3 MiB; the 1032 x 668 output's level 1 (2.02 MiB), two bands of 64 rows
+  // and a row of tiles (2.27 MiB) do not, nor 4 MiB.
+  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 4"), out, out,
+                "needs 4.30 MiB (two bands and level 1 as float), more than the budget of 4 MiB");
+  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --memory 5");
   EXPECT_EQ(ok.status, 0) << ok.err;
   EXPECT_EQ(occ("info " + q(out) + " --memory 4").status, 0);
 }
