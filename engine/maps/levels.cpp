@@ -198,11 +198,15 @@ Imath::half toHalf(float v) {
 }  // namespace
 
 struct NextLevelStream::Impl {
-  Impl(const Layout& finer, bool half) : plan(finer), storeHalf(half) {
-    if (storeHalf)
+  Impl(const Layout& finer, bool half, CoarseRowsFn out)
+      : plan(finer), storeHalf(half), rowsOut(std::move(out)) {
+    if (rowsOut) {
+      // Nothing held: each call's rows go to rowsOut.
+    } else if (storeHalf) {
       halves.resize(std::size_t(plan.coarse.texelCount()) * 3);  // every value written once
-    else
+    } else {
       level = allocateEnvMap(plan.coarse, Fill::None);
+    }
     const int w = plan.coarse.width(), h = plan.coarse.height();
     const int fw = plan.fine.width(), fh = plan.fine.height();
     // The exact texels row by row (from every core: exactTapAt maps in double), then their taps.
@@ -248,6 +252,7 @@ struct NextLevelStream::Impl {
   };
   Plan plan;
   bool storeHalf;
+  CoarseRowsFn rowsOut;
   EnvMap level;                                                        // the coarser level, or
   std::vector<Imath::half, DefaultInitAllocator<Imath::half>> halves;  // its rows as half
   std::vector<std::array<int, 2>> exact;                               // (i, j) of the exact texels
@@ -260,7 +265,9 @@ struct NextLevelStream::Impl {
 };
 
 NextLevelStream::NextLevelStream(const Layout& finer, bool storeHalf)
-    : impl_(std::make_unique<Impl>(finer, storeHalf)) {}
+    : impl_(std::make_unique<Impl>(finer, storeHalf, CoarseRowsFn{})) {}
+NextLevelStream::NextLevelStream(const Layout& finer, bool storeHalf, CoarseRowsFn rowsOut)
+    : impl_(std::make_unique<Impl>(finer, storeHalf, std::move(rowsOut))) {}
 NextLevelStream::~NextLevelStream() = default;
 
 void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
@@ -299,22 +306,31 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
     return y >= firstRow ? rgb + std::size_t(y - firstRow) * fw3
                          : s.window.data() + std::size_t(y - s.windowLo) * fw3;
   };
-  tbb::parallel_for(tbb::blocked_range<int>(s.nextRow, last, 4),
-                    [&](const tbb::blocked_range<int>& r) {
-                      std::vector<float> row(fw3), coarse(s.storeHalf ? cw3 : 0);
-                      for (int j = r.begin(); j != r.end(); ++j) {
-                        const Axis::Taps& ty = plan.ay.taps[std::size_t(j)];
-                        const float* rows[4] = {};
-                        for (int b = 0; b < ty.n; ++b) rows[b] = finerRow(ty.first + b);
-                        if (!s.storeHalf) {
-                          plan.fastRow(j, rows, row, s.level.texel(0, j));
-                          continue;
-                        }
-                        plan.fastRow(j, rows, row, coarse.data());
-                        Imath::half* o = s.halves.data() + std::size_t(j) * cw3;
-                        for (std::size_t k = 0; k < cw3; ++k) o[k] = toHalf(coarse[k]);
-                      }
-                    });
+  // Where coarse row j goes: the level (or its halves), or this call's rows for rowsOut (the
+  // exact texels left 0 until finish).
+  const std::size_t outRows = s.rowsOut ? std::size_t(last - s.nextRow) : 0;
+  std::vector<float> outFloats(s.storeHalf ? 0 : outRows * cw3);
+  std::vector<Imath::half> outHalves(s.storeHalf ? outRows * cw3 : 0);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(s.nextRow, last, 4), [&](const tbb::blocked_range<int>& r) {
+        std::vector<float> row(fw3), coarse(s.storeHalf ? cw3 : 0);
+        for (int j = r.begin(); j != r.end(); ++j) {
+          const Axis::Taps& ty = plan.ay.taps[std::size_t(j)];
+          const float* rows[4] = {};
+          for (int b = 0; b < ty.n; ++b) rows[b] = finerRow(ty.first + b);
+          const std::size_t k0 = std::size_t(j - (s.rowsOut ? s.nextRow : 0)) * cw3;
+          if (!s.storeHalf) {
+            plan.fastRow(j, rows, row, s.rowsOut ? outFloats.data() + k0 : s.level.texel(0, j));
+            continue;
+          }
+          plan.fastRow(j, rows, row, coarse.data());
+          Imath::half* o = (s.rowsOut ? outHalves.data() : s.halves.data()) + k0;
+          for (std::size_t k = 0; k < cw3; ++k) o[k] = toHalf(coarse[k]);
+        }
+      });
+  if (s.rowsOut && last > s.nextRow)
+    s.rowsOut(s.nextRow, last - s.nextRow,
+              s.storeHalf ? static_cast<const void*>(outHalves.data()) : outFloats.data());
   s.nextRow = last;
   // Keep the finer rows from the first the next coarse row reaches (two or three).
   const int keep = last < h ? std::min(end, plan.ay.taps[std::size_t(last)].first) : end;
@@ -327,8 +343,7 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
 
 EnvMap NextLevelStream::finish(const MapMetadata& meta) {
   Impl& s = *impl_;
-  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
-    throw std::logic_error("NextLevelStream: finished before every row was added");
+  if (s.rowsOut) throw std::logic_error("NextLevelStream: rows handed over; use finishInto");
   if (s.storeHalf) {
     s.level = allocateEnvMap(s.plan.coarse, Fill::None);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.halves.size(), std::size_t(1) << 16),
@@ -338,6 +353,19 @@ EnvMap NextLevelStream::finish(const MapMetadata& meta) {
                       });
     s.halves = {};
   }
+  EnvMap out = std::move(s.level);
+  finishInto(out);
+  out.meta = meta;
+  return out;
+}
+
+void NextLevelStream::finishInto(EnvMap& level) {
+  Impl& s = *impl_;
+  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
+    throw std::logic_error("NextLevelStream: finished before every row was added");
+  if (!(level.layout == s.plan.coarse) ||
+      level.rgb.size() != std::size_t(s.plan.coarse.texelCount()) * 3)
+    throw std::logic_error("NextLevelStream: finishInto a level of another layout");
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.exact.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t e = r.begin(); e != r.end(); ++e) {
@@ -348,16 +376,13 @@ EnvMap NextLevelStream::finish(const MapMetadata& meta) {
                           blend(s.taps[e * 4 + q], v, v + 3, v + 6, v + 9, c);
                           for (int k = 0; k < 3; ++k) sum[k] += c[k];
                         }
-                        float* o = s.level.texel(s.exact[e][0], s.exact[e][1]);
+                        float* o = level.texel(s.exact[e][0], s.exact[e][1]);
                         for (int k = 0; k < 3; ++k) {
                           o[k] = float(0.25 * sum[k]);
                           if (s.storeHalf) o[k] = float(toHalf(o[k]));
                         }
                       }
                     });
-  EnvMap out = std::move(s.level);
-  out.meta = meta;
-  return out;
 }
 
 }  // namespace occ

@@ -15,6 +15,7 @@
 
 #include "engine/maps/env_map.hpp"
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -44,7 +45,14 @@ EnvMap nextLevel(const EnvMap& finer);
 // returns the texels rounded so (clamped to +-65504, as a half file stores them).
 class NextLevelStream {
  public:
+  // Coarser rows firstRow .. firstRow + rows - 1 as they are made (coarse width * 3 values a
+  // row: Imath::half when storeHalf, else float), in order, every row once; the exact texels'
+  // values in them are undefined until finishInto.
+  using CoarseRowsFn = std::function<void(int firstRow, int rows, const void* texels)>;
+
   explicit NextLevelStream(const Layout& finer, bool storeHalf = false);
+  // The coarser rows are not held but handed to rowsOut (the exact texels' taps still are).
+  NextLevelStream(const Layout& finer, bool storeHalf, CoarseRowsFn rowsOut);
   ~NextLevelStream();
   NextLevelStream(const NextLevelStream&) = delete;
   NextLevelStream& operator=(const NextLevelStream&) = delete;
@@ -53,8 +61,11 @@ class NextLevelStream {
   // order from row 0. Computes the coarser rows they complete, in parallel.
   void addRows(int firstRow, int rows, const float* rgb);
 
-  // The coarser level (meta as given), once every finer row has been added.
+  // The coarser level (meta as given), once every finer row has been added (not with rowsOut).
   EnvMap finish(const MapMetadata& meta);
+  // The exact texels written into `level` (the coarser layout, holding the rows rowsOut was
+  // given, as float), once every finer row has been added: then it is finish's level.
+  void finishInto(EnvMap& level);
 
  private:
   struct Impl;

@@ -5,11 +5,19 @@
 #include "engine/maps/tiled_map.hpp"
 #include "engine/maps/tiled_map_detail.hpp"
 
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfThreading.h>
 
 #include <algorithm>
+#include <cstring>
 #include <future>
+#include <memory>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 namespace occ {
@@ -22,7 +30,7 @@ int mapBandRows(const Layout& layout, int bandRows, int tileSize) {
 }
 
 int bandRowsFor(const Layout& layout, std::int64_t budget) {
-  const std::int64_t bytes = std::min<std::int64_t>(budget / 16, std::int64_t(16) << 20);
+  const std::int64_t bytes = std::min<std::int64_t>(budget / 16, std::int64_t(12) << 20);
   return int(
       std::clamp<std::int64_t>(bytes / (std::int64_t(layout.width()) * 12), 1, layout.height()));
 }
@@ -35,6 +43,124 @@ std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize) {
 }
 
 namespace {
+
+// Bytes in blocks (growing never copies, so never holds twice what it has).
+class ScratchBytes {
+ public:
+  static constexpr std::size_t kBlock = std::size_t(4) << 20;
+  std::uint64_t size() const { return size_; }
+  void write(std::uint64_t pos, const char* c, std::size_t n) {
+    for (; n > 0;) {
+      const std::size_t b = std::size_t(pos / kBlock), o = std::size_t(pos % kBlock);
+      while (blocks_.size() <= b) blocks_.push_back(std::make_unique<char[]>(kBlock));
+      const std::size_t k = std::min(n, kBlock - o);
+      std::memcpy(blocks_[b].get() + o, c, k);
+      pos += k, c += k, n -= k;
+    }
+    size_ = std::max<std::uint64_t>(size_, pos);
+  }
+  void read(std::uint64_t pos, char* c, std::size_t n) const {
+    if (pos + n > size_) throw std::runtime_error("level 1 scratch: read past its end");
+    for (; n > 0;) {
+      const std::size_t b = std::size_t(pos / kBlock), o = std::size_t(pos % kBlock);
+      const std::size_t k = std::min(n, kBlock - o);
+      std::memcpy(c, blocks_[b].get() + o, k);
+      pos += k, c += k, n -= k;
+    }
+  }
+
+ private:
+  std::vector<std::unique_ptr<char[]>> blocks_;
+  std::uint64_t size_ = 0;
+};
+
+class ScratchOut final : public Imf::OStream {
+ public:
+  explicit ScratchOut(ScratchBytes& b) : Imf::OStream("level 1 scratch"), b_(b) {}
+  void write(const char c[], int n) override {
+    b_.write(pos_, c, std::size_t(n));
+    pos_ += std::uint64_t(n);
+  }
+  std::uint64_t tellp() override { return pos_; }
+  void seekp(std::uint64_t pos) override { pos_ = pos; }
+
+ private:
+  ScratchBytes& b_;
+  std::uint64_t pos_ = 0;
+};
+
+class ScratchIn final : public Imf::IStream {
+ public:
+  explicit ScratchIn(const ScratchBytes& b) : Imf::IStream("level 1 scratch"), b_(b) {}
+  bool read(char c[], int n) override {
+    b_.read(pos_, c, std::size_t(n));
+    pos_ += std::uint64_t(n);
+    return pos_ < b_.size();
+  }
+  std::uint64_t tellg() override { return pos_; }
+  void seekg(std::uint64_t pos) override { pos_ = pos; }
+
+ private:
+  const ScratchBytes& b_;
+  std::uint64_t pos_ = 0;
+};
+
+// Level 1 while level 0 is written, as its rows are made: a scanline OpenEXR file in memory,
+// ZIP at zlib's fastest level (lossless, so read back it is the level as made; about 2.5 times
+// smaller than the rows as half). The exact texels are filled in afterwards (finishInto).
+class Level1Scratch {
+ public:
+  Level1Scratch(const Layout& level, bool half) : layout_(level), half_(half), out_(bytes_) {
+    Imf::Header h(level.width(), level.height());
+    h.compression() = Imf::RLE_COMPRESSION;
+    for (const char* c : {"R", "G", "B"}) h.channels().insert(c, Imf::Channel(type()));
+    file_.emplace(out_, h, Imf::globalThreadCount());
+  }
+  // Rows y0 .. y0 + rows - 1 (Imath::half or float, as stored), the next ones of the level.
+  void add(int y0, int rows, const void* texels) {
+    const std::size_t xs = 3 * (half_ ? sizeof(Imath::half) : sizeof(float));
+    file_->setFrameBuffer(frameBuffer(static_cast<const char*>(texels), y0, rows, xs));
+    file_->writePixels(rows);
+  }
+  // The level as float (the scratch released).
+  EnvMap read() {
+    file_.reset();
+    EnvMap level = allocateEnvMap(layout_, Fill::None);  // every texel read below
+    {
+      ScratchIn in(bytes_);
+      Imf::InputFile f(in, Imf::globalThreadCount());
+      Imf::FrameBuffer fb;
+      const char* names[3] = {"R", "G", "B"};
+      char* p = reinterpret_cast<char*>(level.rgb.data());
+      for (int c = 0; c < 3; ++c)
+        fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, p + c * sizeof(float), Imath::V2i(0, 0),
+                                             level.width(), level.height(), 3 * sizeof(float),
+                                             3 * sizeof(float) * std::size_t(level.width())));
+      f.setFrameBuffer(fb);
+      f.readPixels(0, level.height() - 1);
+    }
+    bytes_ = {};
+    return level;
+  }
+
+ private:
+  Imf::PixelType type() const { return half_ ? Imf::HALF : Imf::FLOAT; }
+  Imf::FrameBuffer frameBuffer(const char* p, int y0, int rows, std::size_t xs) const {
+    Imf::FrameBuffer fb;
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c)
+      fb.insert(names[c],
+                Imf::Slice::Make(type(), p + c * (xs / 3), Imath::V2i(0, y0), layout_.width(), rows,
+                                 xs, xs * std::size_t(layout_.width())));
+    return fb;
+  }
+
+  Layout layout_;
+  bool half_;
+  ScratchBytes bytes_;
+  ScratchOut out_;
+  std::optional<Imf::OutputFile> file_;
+};
 
 // Level `first` (as stored) and every coarser part of file, each nextLevel of the previous as
 // stored: the next level is computed (on the cores OpenEXR's compression leaves) while this
@@ -90,8 +216,15 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
     } catch (const std::exception& e) {
       throw MapError(path + ": cannot write: " + what(e));
     }
+    // Level 1's rows go to a compressed scratch as they are made (a 16K panorama's level 1 is
+    // 257 MiB as half, about 100 MiB so).
+    std::optional<Level1Scratch> scratch;
     std::optional<NextLevelStream> next;
-    if (n > 1) next.emplace(layout, half);  // level 1 held as stored
+    if (n > 1) {
+      scratch.emplace(levelLayouts(layout)[1], half);
+      next.emplace(layout, half,
+                   [&](int y0, int rows, const void* texels) { scratch->add(y0, rows, texels); });
+    }
     // Two bands: the next one is filled (and rounded) on another thread while this one's level
     // 1 rows are made and its tiles compressed. Every value is filled before it is read.
     TexelBuffer buffers[2];
@@ -112,11 +245,16 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
         if (b + 1 < bands) ahead = std::async(std::launch::async, produce, b + 1);
         const int y0 = b * band, rows = std::min(band, h - y0);
         const float* rgb = buffers[b % 2].data();
-        if (next) next->addRows(y0, rows, rgb);
-        // Level 1 is finished while the last band's tiles are compressed.
-        if (next && b + 1 == bands)
-          level1 = std::async(std::launch::async, [&] { return next->finish(meta); });
         try {
+          if (next) next->addRows(y0, rows, rgb);
+          // Level 1 is finished while the last band's tiles are compressed.
+          if (next && b + 1 == bands)
+            level1 = std::async(std::launch::async, [&] {
+              EnvMap l = scratch->read();
+              next->finishInto(l);
+              l.meta = meta;
+              return l;
+            });
           writeTileRows(part, rgb, y0, rows, w, half, halves);
         } catch (const std::exception& e) {
           throw MapError(path + ": cannot write: " + what(e));
@@ -126,9 +264,10 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
     }
     for (TexelBuffer& b : buffers) b = {};
     if (level1.valid()) {
-      EnvMap l1 = level1.get();
-      next.reset();
       try {
+        EnvMap l1 = level1.get();
+        next.reset();
+        scratch.reset();
         writeLevelsFrom(*file, std::move(l1), 1, progress, double(layout.texelCount()), total);
       } catch (const std::exception& e) {
         throw MapError(path + ": cannot write: " + what(e));

@@ -28,7 +28,7 @@ using MapBandFn = std::function<void(int firstRow, int rows, float* rgb)>;
 int mapBandRows(const Layout& layout, int bandRows, int tileSize);
 
 // The band rows (before mapBandRows) a writer within `budget` bytes asks for: bands of at most
-// a sixteenth of the budget and 16 MiB as float (two are held; larger ones save nothing
+// a sixteenth of the budget and 12 MiB as float (two are held; larger ones save nothing
 // measurable), at least one row.
 int bandRowsFor(const Layout& layout, std::int64_t budget);
 

@@ -6,6 +6,7 @@
 #include "engine/maps/tiled_map.hpp"
 #include "maps_test_util.hpp"
 
+#include <Imath/half.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -77,6 +78,41 @@ TEST(TiledMapWriter, NextLevelStreamIsNextLevelBitForBitInBandsOfAnyHeight) {
           << "band " << band;
     }
   }
+}
+
+// Handing the coarser rows over as they are made (the writer's compressed scratch) and filling
+// the exact texels in afterwards is finish's level bit for bit, half and float; each row is
+// handed over once, in order.
+TEST(TiledMapWriter, NextLevelStreamHandsItsRowsOverInOrderAndFinishesIntoThem) {
+  for (LayoutKind k : kAllLayouts)
+    for (const bool half : {false, true}) {
+      SCOPED_TRACE(std::string(layoutName(k)) + (half ? " half" : " float"));
+      const EnvMap m = testMap(k, 0.015, PixelType::Float);
+      NextLevelStream whole(m.layout, half);
+      EnvMap got = allocateEnvMap(Layout::fromDelta(k, m.layout.delta() * 2, m.layout.guard()));
+      const std::size_t w3 = std::size_t(got.width()) * 3;
+      int next = 0;
+      NextLevelStream s(m.layout, half, [&](int y0, int rows, const void* texels) {
+        EXPECT_EQ(y0, next);
+        next = y0 + rows;
+        for (std::size_t i = 0; i < std::size_t(rows) * w3; ++i)
+          got.rgb[std::size_t(y0) * w3 + i] =
+              half ? float(static_cast<const Imath::half*>(texels)[i])
+                   : static_cast<const float*>(texels)[i];
+      });
+      for (int y = 0; y < m.height(); y += 7) {
+        const int rows = std::min(7, m.height() - y);
+        whole.addRows(y, rows, m.texel(0, y));
+        s.addRows(y, rows, m.texel(0, y));
+      }
+      EXPECT_EQ(next, got.height());
+      EXPECT_THROW(s.finish(m.meta), std::logic_error);
+      s.finishInto(got);
+      const EnvMap expected = whole.finish(m.meta);
+      ASSERT_EQ(got.layout, expected.layout);
+      EXPECT_EQ(std::memcmp(got.rgb.data(), expected.rgb.data(), got.rgb.size() * sizeof(float)),
+                0);
+    }
 }
 
 TEST(TiledMapWriter, RowsOutOfOrderAndAnEarlyFinishAreRefused) {
