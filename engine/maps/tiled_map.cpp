@@ -29,6 +29,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <mutex>
 #include <vector>
 
@@ -340,10 +341,18 @@ std::vector<Imf::Header> detail::levelHeaders(const Layout& base, const MapMetad
 void detail::writeCoarserLevels(Imf::MultiPartOutputFile& file, EnvMap level, int first,
                                 const ProgressFn& progress, double done, double total) {
   const bool half = level.meta.pixelType == PixelType::Half;
+  if (half) roundToHalf(level.rgb.data(), level.rgb.size());
   std::vector<Imath::half> halves;
   for (int k = first; k < file.parts(); ++k) {
-    if (k > first) level = nextLevel(level);
-    if (half) roundToHalf(level.rgb.data(), level.rgb.size());
+    // The next level is made (on the cores OpenEXR's compression leaves) while this one's tiles
+    // are written.
+    std::future<EnvMap> coarser;
+    if (k + 1 < file.parts())
+      coarser = std::async(std::launch::async, [&level, half] {
+        EnvMap c = nextLevel(level);
+        if (half) roundToHalf(c.rgb.data(), c.rgb.size());
+        return c;
+      });
     Imf::TiledOutputPart part(file, k);
     const int T = part.tileYSize(), w = level.width(), h = level.height();
     for (int y0 = 0; y0 < h; y0 += T) {
@@ -352,6 +361,7 @@ void detail::writeCoarserLevels(Imf::MultiPartOutputFile& file, EnvMap level, in
       done += double(rows) * w;
       if (progress) progress(std::min(1.0, done / total));
     }
+    if (coarser.valid()) level = coarser.get();
   }
 }
 

@@ -106,8 +106,10 @@ class ScratchIn final : public Imf::IStream {
 };
 
 // Level 1 while level 0 is written, as its rows are made: a scanline OpenEXR file in memory,
-// ZIP at zlib's fastest level (lossless, so read back it is the level as made; about 2.5 times
-// smaller than the rows as half). The exact texels are filled in afterwards (finishInto).
+// RLE (lossless, so read back it is the level as made). On a 16K panorama's level 1 (257 MiB as
+// half) it saved 80 MiB of the peak for 0.2 s of CPU; ZIP at zlib's fastest level saved 120 MiB
+// for about 1 s (of the 10 s an 8K conversion takes), so RLE. The exact texels are filled in
+// afterwards (finishInto).
 class Level1Scratch {
  public:
   Level1Scratch(const Layout& level, bool half) : layout_(level), half_(half), out_(bytes_) {
@@ -162,33 +164,6 @@ class Level1Scratch {
   std::optional<Imf::OutputFile> file_;
 };
 
-// Level `first` (as stored) and every coarser part of file, each nextLevel of the previous as
-// stored: the next level is computed (on the cores OpenEXR's compression leaves) while this
-// one's tiles are written. The same texels and tiles, in the same order, as writeCoarserLevels.
-void writeLevelsFrom(Imf::MultiPartOutputFile& file, EnvMap level, int first,
-                     const ProgressFn& progress, double done, double total) {
-  const bool half = level.meta.pixelType == PixelType::Half;
-  std::vector<Imath::half> halves;
-  for (int k = first; k < file.parts(); ++k) {
-    std::future<EnvMap> coarser;
-    if (k + 1 < file.parts())
-      coarser = std::async(std::launch::async, [&level, half] {
-        EnvMap c = nextLevel(level);
-        if (half) roundToHalf(c.rgb.data(), c.rgb.size());
-        return c;
-      });
-    Imf::TiledOutputPart part(file, k);
-    const int T = part.tileYSize(), w = level.width(), h = level.height();
-    for (int y0 = 0; y0 < h; y0 += T) {
-      const int rows = std::min(T, h - y0);
-      writeTileRows(part, level.rgb.data() + std::size_t(y0) * w * 3, y0, rows, w, half, halves);
-      done += double(rows) * w;
-      if (progress) progress(std::min(1.0, done / total));
-    }
-    if (coarser.valid()) level = coarser.get();
-  }
-}
-
 }  // namespace
 
 void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::string& path,
@@ -216,8 +191,7 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
     } catch (const std::exception& e) {
       throw MapError(path + ": cannot write: " + what(e));
     }
-    // Level 1's rows go to a compressed scratch as they are made (a 16K panorama's level 1 is
-    // 257 MiB as half, about 100 MiB so).
+    // Level 1's rows go to a compressed scratch as they are made, not held.
     std::optional<Level1Scratch> scratch;
     std::optional<NextLevelStream> next;
     if (n > 1) {
@@ -268,7 +242,7 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
         EnvMap l1 = level1.get();
         next.reset();
         scratch.reset();
-        writeLevelsFrom(*file, std::move(l1), 1, progress, double(layout.texelCount()), total);
+        writeCoarserLevels(*file, std::move(l1), 1, progress, double(layout.texelCount()), total);
       } catch (const std::exception& e) {
         throw MapError(path + ": cannot write: " + what(e));
       }

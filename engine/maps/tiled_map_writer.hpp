@@ -39,9 +39,10 @@ std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize);
 // Writes the map of `layout` (guard kRenderGuard; MapError otherwise) and meta (meta.pixelType
 // picks half or float, as writeMap) atomically to path, asking fill for level 0 band by band
 // from row 0 (mapBandRows rows a band, the last one shorter), from one thread other than the
-// caller's at a time, each call after the previous one returned. Memory: two bands of level 0 and
-// level 1 whole as float (a quarter of level 0), plus the texels of level 1's guard ring and
-// clover's diagonals, which are taken through the mapping from anywhere in level 0. Reports the
+// caller's at a time, each call after the previous one returned. Memory: two bands of level 0,
+// level 1 RLE-compressed in memory as its rows are made (then, after the last band, whole as
+// float: a quarter of level 0), plus the texels of level 1's guard ring and clover's diagonals,
+// which are taken through the mapping from anywhere in level 0. Reports the
 // fraction written from the calling thread (after each band, then each row of tiles of the
 // coarser levels). tileSize: as writeMap.
 void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::string& path,
