@@ -50,9 +50,14 @@ class ScratchBytes {
   static constexpr std::size_t kBlock = std::size_t(4) << 20;
   std::uint64_t size() const { return size_; }
   void write(std::uint64_t pos, const char* c, std::size_t n) {
+    if (pos > size_) {  // a gap (OpenEXR leaves none) reads as zeros
+      const std::vector<char> zeros(std::size_t(pos - size_), '\0');
+      write(size_, zeros.data(), zeros.size());
+    }
     for (; n > 0;) {
       const std::size_t b = std::size_t(pos / kBlock), o = std::size_t(pos % kBlock);
-      while (blocks_.size() <= b) blocks_.push_back(std::make_unique<char[]>(kBlock));
+      // Not zeroed: every byte up to size() is written before it is read.
+      while (blocks_.size() <= b) blocks_.push_back(std::unique_ptr<char[]>(new char[kBlock]));
       const std::size_t k = std::min(n, kBlock - o);
       std::memcpy(blocks_[b].get() + o, c, k);
       pos += k, c += k, n -= k;
