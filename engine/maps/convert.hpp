@@ -63,9 +63,11 @@ struct ConvertTiming {
 // The taps the resampler averages over each texel's footprint. Box: bilinear taps, a box filter
 // over the footprint of the bilinearly reconstructed source (blurs twice where the texels are no
 // larger than the source's). CatmullRom: Catmull-Rom taps clamped to the range of the 2 x 2
-// source texels around each (no ringing): the footprint's box over a sharp reconstruction, which
-// reconstructs where the texel is smaller than the source's and integrates where it is larger,
-// continuously between. docs/measurements.md ("Resampling filters") compares them.
+// source texels around each (no ringing), over a box shrunk by the cubic's width: one tap at the
+// texel's centre where the texel is no larger than the source's (it reconstructs), the whole
+// footprint where it is much larger (it integrates), continuously between; where the taps' range
+// is large beside the source's mean (a sun) it fades to the box filter, which keeps the energy.
+// docs/measurements.md ("Resampling filters") compares them.
 enum class ResampleFilter : std::uint8_t { Box, CatmullRom };
 inline constexpr ResampleFilter kAllResampleFilters[] = {ResampleFilter::Box,
                                                          ResampleFilter::CatmullRom};
@@ -98,8 +100,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress 
 // as convert's.
 class ConvertBands {
  public:
-  ConvertBands(const EnvMap& src, const Layout& dst,
-               ResampleFilter filter = kDefaultResampleFilter,
+  ConvertBands(const EnvMap& src, const Layout& dst, ResampleFilter filter = kDefaultResampleFilter,
                const Mat3d& sourceRotation = Mat3d(1.0));
   ~ConvertBands();
   ConvertBands(const ConvertBands&) = delete;

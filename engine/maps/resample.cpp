@@ -24,6 +24,7 @@ namespace occ {
 
 namespace {
 
+using detail::BilinearTap;
 using detail::Filter1D;
 using detail::filter1D;
 using detail::load3;
@@ -39,6 +40,35 @@ using detail::unwrapNear;
 constexpr int kTile = 16;            // texels a side of the tiles the exact mapping is checked on
 constexpr double kTolerance = 0.02;  // source texels: largest error of the interpolated mapping
 constexpr int kMaxSamplesExact = 8;
+
+// The samples along one axis of a texel whose footprint spans `extent` source texels: k of them
+// at the centres of k equal parts of a box of Tap::boxWidth(extent) source texels around the
+// texel's centre (the whole footprint for the box filter, bit for bit its positions before the
+// box could shrink).
+struct Box {
+  int k = 2;
+  double scale = 1.0;  // the box's width over the footprint's
+  template <class Tap>
+  static Box of(double extent, int maxK = detail::kMaxSamples) {
+    if constexpr (!Tap::kShrinkBox) {
+      return {std::clamp(int(std::ceil(extent - 1e-3)), 2, maxK), 1.0};
+    } else {
+      const double w = Tap::boxWidth(extent);
+      return {std::clamp(int(std::ceil(w - 1e-3)), 1, maxK), extent > 0 ? w / extent : 0.0};
+    }
+  }
+  // Sample a of texel i of n (a position in [0, 1) over the n texels), and of texel i itself.
+  template <class Tap>
+  double at(int i, int a, int n) const {
+    if constexpr (!Tap::kShrinkBox) return (i * k + a + 0.5) / (k * n);
+    return (i + 0.5 + scale * ((a + 0.5) / k - 0.5)) / n;
+  }
+  template <class Tap>
+  double at(int i, int a) const {
+    if constexpr (!Tap::kShrinkBox) return i + (a + 0.5) / k;
+    return i + 0.5 + scale * ((a + 0.5) / k - 0.5);
+  }
+};
 
 // Resamples with the source mapping SM and the destination mapping DM known at compile time (the
 // hot loop has no virtual call and no branch on the layouts).
@@ -343,27 +373,39 @@ class Resampler {
     // The footprint from the bilinear part, A + B u + C v + D u v.
     const Vec2d B = p.node[2][0] - p.node[0][0], C = p.node[0][2] - p.node[0][0];
     const Vec2d D = p.node[2][2] - p.node[2][0] - p.node[0][2] + p.node[0][0];
-    const int ki = samplesFor(std::max(glm::length(B), glm::length(B + D)) / ni);
-    const int kj = samplesFor(std::max(glm::length(C), glm::length(C + D)) / nj);
+    const double eu = std::max(glm::length(B), glm::length(B + D)) / ni;
+    const double ev = std::max(glm::length(C), glm::length(C + D)) / nj;
+    const Box bu = Box::of<Tap>(eu), bv = Box::of<Tap>(ev);
+    const int ki = bu.k, kj = bv.k;
     if constexpr (Tap::kFastPaths)
       if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
     if (p.quadratic) return false;
-    // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
-    // tap per sample, which wraps and clamps.
-    const float norm = 1.0f / float(ki * kj);
-    for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
-      float* o = at(i0, j);
-      for (int i = 0; i < ni; ++i, o += 3) {
-        __m128 acc = _mm_setzero_ps();
-        for (int b = 0; b < kj; ++b) {
-          Vec2d base, slope, curve;
-          p.row(((j - j0) * kj + b + 0.5) / (kj * nj), base, slope, curve);
-          for (int a = 0; a < ki; ++a) {
-            const Vec2d q = base + slope * ((i * ki + a + 0.5) / (ki * ni));
-            acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y)));
+    if constexpr (Tap::kShrinkBox) {
+      const Box fu = Box::of<BilinearTap>(eu), fv = Box::of<BilinearTap>(ev);
+      for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+        float* o = at(i0, j);
+        for (int i = 0; i < ni; ++i, o += 3)
+          store3(o, sharpTexel(lv, bu, bv, fu, fv, i, j - j0, ni, nj,
+                               [&](double u, double v) { return p.at(u, v); }));
+      }
+    } else {
+      // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
+      // tap per sample, which wraps and clamps.
+      const float norm = 1.0f / float(ki * kj);
+      for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+        float* o = at(i0, j);
+        for (int i = 0; i < ni; ++i, o += 3) {
+          __m128 acc = _mm_setzero_ps();
+          for (int b = 0; b < kj; ++b) {
+            Vec2d base, slope, curve;
+            p.row(bv.at<Tap>(j - j0, b, nj), base, slope, curve);
+            for (int a = 0; a < ki; ++a) {
+              const Vec2d q = base + slope * bu.at<Tap>(i, a, ni);
+              acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y)));
+            }
           }
+          store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
         }
-        store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
       }
     }
     return true;
@@ -451,6 +493,36 @@ class Resampler {
     return true;
   }
 
+  // A texel of the sharp filters (Tap::kShrinkBox): the mean of the sharp taps over the shrunk
+  // box (su x sv), where they are all sharp (alpha 1, per channel: Tap::at lowers alpha where
+  // the taps' range is large); elsewhere blended by alpha with the box filter's texel over the
+  // whole footprint (fu x fv bilinear taps), which keeps a sun's energy. pos(u, v): the level
+  // pixel coordinates at (u, v), texel i of ni (j of nj) spanning [i, i + 1) / ni.
+  template <class Pos>
+  __m128 sharpTexel(const SourceLevel& lv, const Box& su, const Box& sv, const Box& fu,
+                    const Box& fv, int i, int j, int ni, int nj, const Pos& pos) const {
+    __m128 acc = _mm_setzero_ps(), alpha = _mm_set1_ps(1.0f);
+    for (int b = 0; b < sv.k; ++b) {
+      const double v = sv.at<Tap>(j, b, nj);
+      for (int a = 0; a < su.k; ++a) {
+        const Vec2d q = pos(su.at<Tap>(i, a, ni), v);
+        acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y), alpha));
+      }
+    }
+    acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(su.k * sv.k)));
+    if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
+    __m128 box = _mm_setzero_ps();
+    for (int b = 0; b < fv.k; ++b) {
+      const double v = fv.at<BilinearTap>(j, b, nj);
+      for (int a = 0; a < fu.k; ++a) {
+        const Vec2d q = pos(fu.at<BilinearTap>(i, a, ni), v);
+        box = _mm_add_ps(box, tap(lv, float(q.x), float(q.y)));
+      }
+    }
+    box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
+    return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
+  }
+
   // A texel where the mapping is not smooth (a seam crosses it, or it is close to a pole):
   // every sample mapped exactly. Where the texel's centre differences show no seam they pick
   // the level and sample count as above; across a seam level 0 with the count from the ratio of
@@ -462,7 +534,8 @@ class Resampler {
     const Vec2d dj = exact(x, y + 0.25, pc) - exact(x, y - 0.25, pc);
     const double jump = 0.25 * levels_[0].w;
     float* o = at(i, j);
-    int level = 0, k;
+    int level = 0;
+    double extent;
     if (std::max({std::abs(di.x), std::abs(di.y), std::abs(dj.x), std::abs(dj.y)}) < jump) {
       // di, dj span half a texel: double them for the texel's footprint.
       const double ry = std::abs(di.y) + std::abs(dj.y);
@@ -470,22 +543,32 @@ class Resampler {
       const double s = levels_[std::size_t(level)].xScale;
       const double span =
           2 * std::max(glm::length(Vec2d(di.x * s, di.y)), glm::length(Vec2d(dj.x * s, dj.y)));
-      k = std::clamp(int(std::ceil(span - 1e-3)), 2, kMaxSamplesExact);
+      extent = span;
     } else {
       const int si = std::clamp(int(pc.x), 0, levels_[0].w - 1),
                 sj = std::clamp(int(pc.y), 0, levels_[0].h - 1);
       const double ratio =
           std::sqrt(dm_.solidAngle(i, j) / std::max(sm_.solidAngle(si, sj), 1e-30));
-      k = std::clamp(int(std::ceil(ratio - 1e-3)), 2, kMaxSamplesExact);
+      extent = ratio;
     }
+    const Box box = Box::of<Tap>(extent, kMaxSamplesExact);
     const SourceLevel& lv = levels_[std::size_t(level)];
-    __m128 acc = _mm_setzero_ps();
-    for (int b = 0; b < k; ++b)
-      for (int a = 0; a < k; ++a) {
-        const Vec2d p = exact(i + (a + 0.5) / k, j + (b + 0.5) / k);
-        acc = _mm_add_ps(acc, tap_.at(lv, float(p.x * lv.xScale), float(p.y)));
-      }
-    store3(o, _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(k * k))));
+    if constexpr (Tap::kShrinkBox) {
+      const Box full = Box::of<BilinearTap>(extent, kMaxSamplesExact);
+      store3(o, sharpTexel(lv, box, box, full, full, i, j, 1, 1, [&](double u, double v) {
+               const Vec2d q = exact(u, v);
+               return Vec2d(q.x * lv.xScale, q.y);
+             }));
+    } else {
+      const int k = box.k;
+      __m128 acc = _mm_setzero_ps();
+      for (int b = 0; b < k; ++b)
+        for (int a = 0; a < k; ++a) {
+          const Vec2d p = exact(box.at<Tap>(i, a), box.at<Tap>(j, b));
+          acc = _mm_add_ps(acc, tap_.at(lv, float(p.x * lv.xScale), float(p.y)));
+        }
+      store3(o, _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(k * k))));
+    }
   }
 
   const Tap tap_;
@@ -493,8 +576,8 @@ class Resampler {
   const DM& dm_;
   const std::vector<SourceLevel>& levels_;
   int w_, h_;
-  double period_;         // source texels per turn of a wrapping source, else 0
-  Mat3d rotation_;        // the result's direction -> the source's (convert's sourceRotation)
+  double period_;   // source texels per turn of a wrapping source, else 0
+  Mat3d rotation_;  // the result's direction -> the source's (convert's sourceRotation)
   bool rotated_;
   float* out_ = nullptr;  // the window's rows [wy0_, wy1_)
   int wy0_ = 0, wy1_ = 0;
@@ -553,8 +636,8 @@ std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& 
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
       auto make = [&](auto tap) -> std::unique_ptr<RowResampler> {
-        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(
-            sm, dm, levels, dst.width(), dst.height(), tap, rotation);
+        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(sm, dm, levels, dst.width(),
+                                                                       dst.height(), tap, rotation);
       };
       if (filter == ResampleFilter::CatmullRom) return make(CatmullRomTap{mean});
       return make(BilinearTap{});

@@ -8,7 +8,9 @@
 #include <immintrin.h>  // SSE (the x86-64 baseline): a texel tap in one register
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -130,25 +132,34 @@ inline __m128 tap(const SourceLevel& s, float px, float py) {
 }
 
 // The taps a resampling filter averages over a texel's footprint (convert.hpp, ResampleFilter),
-// chosen at compile time. Bilinear: the 2 x 2 tap above (the box filter's). CatmullRom: the
-// 4 x 4 Catmull-Rom cubic, sharp where the footprint is smaller than a source texel, made safe
-// for HDR two ways. Its negative lobes are used only where the 4 x 4 texels' range (max - min,
-// per channel) is small beside the source's mean radiance: the tap is the bilinear one plus
-// alpha times the cubic's difference from it, alpha 1 up to a range of kSharpRange means and 0
-// from kBilinearRange means, linear between. A sun or a bulb is spread by bilinear taps, whose
-// box integral keeps its energy (clamping the lobes instead adds the dark ring they would make:
-// +1.5 % of a small sun's energy, +17 % of a single texel's); a ratio of max to min instead of
-// the range would take the sharpness from every dark region of a photograph. Then the result is
-// clamped to the range of the 2 x 2 texels around the position: no value leaves the range of
-// the texels it came from, and no sun gets a dark halo.
+// chosen at compile time. Bilinear: the 2 x 2 tap above, averaged over a box of the whole
+// footprint (the box filter). CatmullRom: the 4 x 4 Catmull-Rom cubic, averaged over a box
+// shrunk by the cubic's width (boxWidth: one tap at the texel's centre where the texel is no
+// larger than the source's), so the cubic reconstructs where the texel is small and the box
+// integrates where it is large, continuously between. Safe for HDR two ways. Each tap is clamped
+// to the range of the 2 x 2 texels around it: no value leaves the range of the texels it came
+// from and no sun gets a dark halo. And the cubic is used only where its 4 x 4 texels' range
+// (max - min, per channel) is small beside the source's mean radiance: the texel is the box
+// filter's plus alpha times the sharp one's difference from it, alpha 1 up to a range of
+// kSharpRange means and 0 from kBilinearRange means, linear between (the least over the
+// texel's taps). A sun is the box filter's, whose integral over the footprint keeps its energy
+// (the clamped cubic alone, point-sampled, adds the dark ring it removes: +1.5 % of a small
+// disc's energy); a ratio of max to min instead of the range would take the sharpness from
+// every dark region of a photograph.
 struct BilinearTap {
-  static constexpr bool kFastPaths = true;  // the resampler's SIMD 2 x 2 and separable paths
+  static constexpr bool kFastPaths = true;   // the resampler's SIMD 2 x 2 and separable paths
+  static constexpr bool kShrinkBox = false;  // the box is the whole footprint
   __m128 at(const SourceLevel& s, float px, float py) const { return tap(s, px, py); }
 };
 
 struct CatmullRomTap {
   static constexpr bool kFastPaths = false;
-  static constexpr float kSharpRange = 16.0f, kBilinearRange = 64.0f;
+  static constexpr bool kShrinkBox = true;
+  static constexpr float kSharpRange = 64.0f, kBilinearRange = 256.0f;
+  // The box over the footprint of `extent` source texels, shrunk by the cubic's own width (one
+  // source texel): sqrt(extent^2 - 1), so that box and cubic together span about the footprint;
+  // none (one tap at the texel's centre) where the texel is no larger than the source's.
+  static double boxWidth(double extent) { return std::sqrt(std::max(extent * extent - 1.0, 0.0)); }
   float mean = 1.0f;  // the source's mean radiance (sourceMean), > 0
   // The weights of the texels at -1, 0, 1, 2 from the cell's first, at fraction t.
   static void weights(float t, float w[4]) {
@@ -158,15 +169,16 @@ struct CatmullRomTap {
     w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
     w[3] = 0.5f * (t3 - t2);
   }
-  __m128 at(const SourceLevel& s, float px, float py) const {
+  // The tap clamped to the range of the 2 x 2 texels around it; alpha lowered (per channel) to
+  // the fade of the 4 x 4 texels' range.
+  __m128 at(const SourceLevel& s, float px, float py, __m128& alpha) const {
     const Cell c = cellOf(s, px, py);
-    const float fx = c.fx, fy = c.fy;
     const int i = c.i, j = c.j;
     float wx[4], wy[4];
-    weights(fx, wx);
-    weights(fy, wy);
+    weights(c.fx, wx);
+    weights(c.fy, wy);
     const bool inside = i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h;
-    __m128 cubic = _mm_setzero_ps(), bilinear = cubic, lo2 = cubic, hi2 = cubic;
+    __m128 cubic = _mm_setzero_ps(), lo2 = cubic, hi2 = cubic;
     __m128 lo4 = _mm_set1_ps(std::numeric_limits<float>::infinity()),
            hi4 = _mm_set1_ps(-std::numeric_limits<float>::infinity());
     for (int b = 0; b < 4; ++b) {
@@ -182,8 +194,6 @@ struct CatmullRomTap {
       cubic = madd(row, wy[b], cubic);
       for (int a = 0; a < 4; ++a) lo4 = _mm_min_ps(lo4, t[a]), hi4 = _mm_max_ps(hi4, t[a]);
       if (b == 1 || b == 2) {
-        const __m128 lin = madd(t[2], fx, _mm_mul_ps(t[1], _mm_set1_ps(1 - fx)));
-        bilinear = madd(lin, b == 1 ? 1 - fy : fy, bilinear);
         const __m128 l = _mm_min_ps(t[1], t[2]), h = _mm_max_ps(t[1], t[2]);
         lo2 = b == 1 ? l : _mm_min_ps(lo2, l);
         hi2 = b == 1 ? h : _mm_max_ps(hi2, h);
@@ -192,13 +202,13 @@ struct CatmullRomTap {
     // alpha = clamp((kBilinearRange * mean - (hi4 - lo4)) / ((kBilinearRange - kSharpRange) *
     // mean), 0, 1).
     const __m128 range = _mm_sub_ps(hi4, lo4);
-    const __m128 alpha = _mm_min_ps(
+    const __m128 a = _mm_min_ps(
         _mm_max_ps(_mm_mul_ps(_mm_sub_ps(_mm_set1_ps(kBilinearRange * mean), range),
                               _mm_set1_ps(1.0f / ((kBilinearRange - kSharpRange) * mean))),
                    _mm_setzero_ps()),
         _mm_set1_ps(1.0f));
-    const __m128 v = _mm_add_ps(bilinear, _mm_mul_ps(alpha, _mm_sub_ps(cubic, bilinear)));
-    return _mm_min_ps(_mm_max_ps(v, lo2), hi2);
+    alpha = _mm_min_ps(alpha, a);
+    return _mm_min_ps(_mm_max_ps(cubic, lo2), hi2);
   }
 };
 
