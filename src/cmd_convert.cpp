@@ -96,11 +96,11 @@ occ::cli::Register reg{
            ->capture_default_str();
        auto* d = app.add_option("--delta", o->delta,
                                 "Angular texel size at the equator, radians (default: the "
-                                "source's own, so nothing is upsampled)")
+                                "source's own over sqrt 2, twice its texels)")
                      ->check(CLI::Range(1e-5, 0.5));
        app.add_option("--filter", o->filter,
-                      "Resampling filter: box (bilinear taps over each texel's footprint) or "
-                      "catmull-rom (clamped cubic taps: sharper, no ringing)")
+                      "Resampling filter: catmull-rom (clamped cubic taps, sharp where texels are "
+                      "small, no ringing) or box (bilinear taps over each texel's footprint)")
            ->check(CLI::IsMember({"box", "catmull-rom"}))
            ->capture_default_str();
        app.add_option("--width", o->width, "Texels around the equator: delta = 2 pi / N, for every layout")

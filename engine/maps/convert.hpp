@@ -48,8 +48,10 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& options
 // wrap) and bilinearly interpolated otherwise.
 EnvMap withGuard(const EnvMap& map, int guard);
 
-// The source's angular resolution: its delta (2 pi / W for an equirect image). Converting at
-// this delta models what the source holds, with no upsampling beyond its detail.
+// The delta maps are made at: the source's (2 pi / W for an equirect image) over sqrt 2, twice
+// the texels the source's own resolution needs. The resampled map is then interpolated again by
+// the view; at the source's delta that second interpolation costs 1.2-1.6 dB against nona with
+// the default filter, at this one 0.3-0.4 (docs/measurements.md, "Resampling filters").
 double defaultDelta(const EnvMap& src);
 
 // Where convert's time went, in seconds: the output image (allocate: fresh pages, faulted in
@@ -71,7 +73,7 @@ struct ConvertTiming {
 enum class ResampleFilter : std::uint8_t { Box, CatmullRom };
 inline constexpr ResampleFilter kAllResampleFilters[] = {ResampleFilter::Box,
                                                          ResampleFilter::CatmullRom};
-inline constexpr ResampleFilter kDefaultResampleFilter = ResampleFilter::Box;
+inline constexpr ResampleFilter kDefaultResampleFilter = ResampleFilter::CatmullRom;
 const char* resampleFilterName(ResampleFilter f);  // "box", "catmull-rom"
 std::optional<ResampleFilter> parseResampleFilter(const std::string& name);
 

@@ -379,7 +379,6 @@ class Resampler {
     const int ki = bu.k, kj = bv.k;
     if constexpr (Tap::kFastPaths)
       if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
-    if (p.quadratic) return false;
     if constexpr (Tap::kShrinkBox) {
       const Box fu = Box::of<BilinearTap>(eu), fv = Box::of<BilinearTap>(ev);
       for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
@@ -389,6 +388,7 @@ class Resampler {
                                [&](double u, double v) { return p.at(u, v); }));
       }
     } else {
+      if (p.quadratic) return false;
       // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
       // tap per sample, which wraps and clamps.
       const float norm = 1.0f / float(ki * kj);
@@ -587,7 +587,7 @@ class Resampler {
 }  // namespace
 
 double defaultDelta(const EnvMap& src) {
-  return src.layout.delta();
+  return src.layout.delta() / std::sqrt(2.0);
 }
 
 std::optional<ResampleFilter> parseResampleFilter(const std::string& name) {

@@ -278,9 +278,10 @@ TEST(Convert, ReportsProgressFromTheCallingThreadEndingAtOne) {
   for (std::size_t k = 1; k < seen.size(); ++k) EXPECT_GE(seen[k], seen[k - 1]);
 }
 
-TEST(Convert, DefaultDeltaIsTheSourceResolution) {
-  EXPECT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, 1000, 0))), kTwoPi / 1000);
-  EXPECT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromDelta(LayoutKind::Cube, 0.02))), 0.02);
+TEST(Convert, DefaultDeltaIsTheSourceResolutionOverSqrt2) {
+  EXPECT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, 1000, 0))),
+                   kTwoPi / 1000 / std::sqrt(2.0));
+  EXPECT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromDelta(LayoutKind::Cube, 0.02))), 0.02 / std::sqrt(2.0));
 }
 
 // ---- Guard bands ------------------------------------------------------------------------------

@@ -1,9 +1,9 @@
 // Against an established renderer: views of the three real panoramas at pitch 0 and several
 // yaws, rendered by Hugin's nona straight from the equirect, by a plain latlong bilinear caster,
 // and by the OCC path (convert to cross or octahedral with each filter, at the source's delta
-// and at twice the texels, then render bilinear), in dB below the PSNR the plain caster reaches
-// against nona (docs/geometry.md, "latlong", gives the yaw convention; nona() below writes the
-// project file: nona is LDR, so both sides compare in [0, 1]).
+// and at the default delta, twice the texels, then render bilinear), in dB below the PSNR the plain
+// caster reaches against nona (docs/geometry.md, "latlong", gives the yaw convention; nona() below
+// writes the project file: nona is LDR, so both sides compare in [0, 1]).
 #include "engine/maps/convert.hpp"
 #include "engine/maps/map_file.hpp"
 #include "engine/render/raycaster.hpp"
@@ -89,11 +89,12 @@ std::vector<float> nona(const std::string& tif, int W, int H, double yaw, const 
   return {};
 }
 
-// The conversion's choices (filter, delta: the default and 1 / sqrt 2 of it, twice the texels;
-// layout cross and octahedral), each rendered bilinear, in dB below the plain caster.
+// The conversion's choices (filter; delta: the source's and 1 / sqrt 2 of it, twice the texels,
+// which is defaultDelta; layout cross and octahedral), each rendered bilinear, in dB below the
+// plain caster.
 struct Choice {
   ResampleFilter filter;
-  double deltaScale;
+  double deltaScale;  // of the source's delta
   LayoutKind layout;
 };
 
@@ -132,7 +133,7 @@ TEST(AgainstNona, OccPathAgainstThePlainCaster) {
     std::vector<std::shared_ptr<const RenderMap>> maps;
     for (const Choice& c : choices)
       maps.push_back(RenderMap::prepare(convert(
-          pano, Layout::fromDelta(c.layout, c.deltaScale * defaultDelta(pano), kRenderGuard), {},
+          pano, Layout::fromDelta(c.layout, c.deltaScale * pano.layout.delta(), kRenderGuard), {},
           nullptr, c.filter)));
     std::printf("  %-10s %5s %7s", "panorama", "yaw", "plain");
     for (const Choice& c : choices)
@@ -157,19 +158,27 @@ TEST(AgainstNona, OccPathAgainstThePlainCaster) {
     }
   }
   EXPECT_EQ(compared, 12);
+  // The worst cases, also as CSV (tools/plot_filters.py draws them).
   std::printf("  worst over panoramas and yaws (dB below plain):\n");
+  std::ofstream csv(dir + "/filters.csv");
+  csv << "filter,delta_scale,texels,layout,worst_db\n";
+  ASSERT_DOUBLE_EQ(defaultDelta(EnvMap::allocate(Layout::fromWidth(LayoutKind::LatLong, 1024, 0))),
+                   kTwoPi / 1024 / std::sqrt(2.0));
   for (std::size_t k = 0; k < choices.size(); ++k) {
     const Choice& c = choices[k];
     std::printf("    %-12s delta x %.3f %-10s %5.2f\n", resampleFilterName(c.filter), c.deltaScale,
                 std::string(layoutName(c.layout)).c_str(), worst[k]);
-    // The defaults (box, the source's delta): 5.40 / 5.01 dB measured. The sharp path
-    // (catmull-rom at twice the texels): 1.10 / 0.99 dB measured, short of the 1 dB asked on
-    // cross (docs/measurements.md, "Resampling filters").
-    if (c.filter == kDefaultResampleFilter && c.deltaScale == 1.0) {
-      EXPECT_LT(worst[k], 6.0) << layoutName(c.layout);
+    csv << resampleFilterName(c.filter) << ',' << c.deltaScale << ','
+        << 1.0 / (c.deltaScale * c.deltaScale) << ',' << layoutName(c.layout) << ',' << worst[k]
+        << '\n';
+    // The defaults (catmull-rom at defaultDelta, the source's over sqrt 2): 0.39 / 0.30 dB
+    // measured (docs/measurements.md, "Resampling filters"); the 1 dB asked of them is asserted.
+    // The former default (box at the source's delta): 5.40 / 5.01.
+    if (c.filter == kDefaultResampleFilter && c.deltaScale < 1.0) {
+      EXPECT_LT(worst[k], 1.0) << layoutName(c.layout);
     }
-    if (c.filter == ResampleFilter::CatmullRom && c.deltaScale < 1.0) {
-      EXPECT_LT(worst[k], 1.25) << layoutName(c.layout);
+    if (c.filter == ResampleFilter::Box && c.deltaScale == 1.0) {
+      EXPECT_LT(worst[k], 6.0) << layoutName(c.layout);
     }
   }
 }
