@@ -155,7 +155,7 @@ struct BilinearTap {
 struct CatmullRomTap {
   static constexpr bool kFastPaths = false;
   static constexpr bool kShrinkBox = true;
-  static constexpr float kSharpRange = 64.0f, kBilinearRange = 256.0f;
+  static constexpr float kSharpRange = 16.0f, kBilinearRange = 64.0f;
   // The box over the footprint of `extent` source texels, shrunk by the cubic's own width (one
   // source texel): sqrt(extent^2 - 1), so that box and cubic together span about the footprint;
   // none (one tap at the texel's centre) where the texel is no larger than the source's.

@@ -10,6 +10,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -63,7 +64,7 @@ TEST(CliConvert, ConvertsAnExrAndInfoDescribesIt) {
   EXPECT_NE(r.out.find("pixel type half: "), std::string::npos) << r.out;
   const MapHeader h = readMapHeader(out);
   EXPECT_EQ(h.layout.kind(), LayoutKind::Cross);
-  EXPECT_DOUBLE_EQ(h.layout.delta(), kTwoPi / 128);  // the source's own resolution
+  EXPECT_DOUBLE_EQ(h.layout.delta(), kTwoPi / 128 / std::sqrt(2.0));  // the source's over sqrt 2
   EXPECT_EQ(h.layout.guard(), 4);
   EXPECT_EQ(h.meta.createdBy, "occ convert");
   EXPECT_EQ(h.meta.source, "pano.exr");
@@ -180,10 +181,11 @@ TEST(CliConvert, MemoryBudget) {
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 2"), in, out,
                 "more than the budget of 4 MiB");
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --max-memory 0.001"), in, out, "budget");
-  // The input fits twice 3 MiB; the 1032 x 668 output's level 1 and a band of 64 rows do not.
-  expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 3"), out, out,
+  // The input fits twice 3 MiB; the 1032 x 668 output's (at the source's own delta, --width 1024)
+  // level 1 and a band of 64 rows do not.
+  expectFailure(occ("convert " + q(in) + " " + q(out) + " --width 1024 --memory 3"), out, out,
                 "needs 3.55 MiB (one band and level 1 as float), more than the budget of 3 MiB");
-  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --memory 4");
+  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --width 1024 --memory 4");
   EXPECT_EQ(ok.status, 0) << ok.err;
   EXPECT_EQ(occ("info " + q(out) + " --memory 4").status, 0);
 }
@@ -239,7 +241,8 @@ TEST(CliConvert, TiledMapsAndTheirBadFiles) {
 }
 
 // A 4096-wide panorama (the 16384-wide one is tools/bench_real_size.sh's): its cross map opens
-// through tiles and `occ info` takes its statistics from level 1 (at most 4 M texels), whose mean
+// through tiles and `occ info` takes its statistics from level 2 (the first of at most 4 M
+// texels, at the default delta: the source's over sqrt 2), whose mean
 // is level 0's to 0.1 %.
 TEST(CliConvert, A4096WidePanoramaConvertsAndInfoAnswersFromACoarseLevel) {
   const std::string in = test::tmpPath("pano4k.exr"), out = test::tmpPath("cross4k.exr");
@@ -254,13 +257,13 @@ TEST(CliConvert, A4096WidePanoramaConvertsAndInfoAnswersFromACoarseLevel) {
   const CmdResult r = occ("convert " + q(in) + " " + q(out));
   ASSERT_EQ(r.status, 0) << r.err;
   const MapHeader h = readMapHeader(out);
-  EXPECT_EQ(h.width, 4104);
-  EXPECT_EQ(h.height, 2 * (1304 + 8));
+  EXPECT_EQ(h.width, 5801);
+  EXPECT_EQ(h.height, 3704);
   EXPECT_EQ(h.tileSize, kDefaultTileSize);
   const CmdResult info = occ("info --json " + q(out));
   ASSERT_EQ(info.status, 0) << info.err;
-  EXPECT_NE(info.out.find("\"stats_level\": 1, \"stats_texels\": " +
-                          std::to_string(2056 * 2 * (652 + 8))),
+  EXPECT_NE(info.out.find("\"stats_level\": 2, \"stats_texels\": " +
+                          std::to_string(1456 * 938)),
             std::string::npos)
       << info.out;
   const std::size_t at = info.out.find("\"mean\": ");

@@ -141,7 +141,7 @@ TEST(ConvertFilter, SmallHdrSunKeepsItsEnergyWithNoDarkHalo) {
 }
 
 // The same small disc at every brightness from a highlight (3 x the sky) to a sun: no dark ring
-// at any, and the map's total within 0.5 %. The disc's own energy: within 1 % from 300 x the sky
+// at any, and the map's total within 0.5 %. The disc's own energy: within 1 % from 100 x the sky
 // (where catmull-rom has faded to the box filter); below that catmull-rom's clamp, which removes
 // the cubic's dark ring around so small a disc (3 source texels across), adds up to 1.8 % of
 // its energy at twice the texels (measured: 1.0175 at 3 x; 1.0000 at the source's delta, whose
@@ -158,7 +158,7 @@ TEST(ConvertFilter, DiscsOfEveryBrightnessKeepTheirEnergy) {
       const float lo = range(out).first;
       const double total = mapStats(out).meanRgb.x / (in + 1);
       std::printf("  %-40s %9.0f %12.5f %12.7f\n", c.name().c_str(), value, e, double(lo));
-      EXPECT_NEAR(e, 1.0, value >= 300 ? 0.01 : 0.02) << c.name() << " disc " << value;
+      EXPECT_NEAR(e, 1.0, value >= 100 ? 0.01 : 0.02) << c.name() << " disc " << value;
       EXPECT_NEAR(total, 1.0, 0.005) << c.name() << " disc " << value;
       EXPECT_GE(lo, 1.0f - 1e-6f) << c.name() << " disc " << value;
     }
