@@ -50,8 +50,9 @@ EnvMap withGuard(const EnvMap& map, int guard);
 
 // The delta maps are made at: the source's (2 pi / W for an equirect image) over sqrt 2, twice
 // the texels the source's own resolution needs. The resampled map is then interpolated again by
-// the view; at the source's delta that second interpolation costs 1.2-1.6 dB against nona with
-// the default filter, at this one 0.3-0.4 (docs/measurements.md, "Resampling filters").
+// the view: with the default filter, a view of a map at the source's delta is up to 1.9 dB below
+// one reprojected straight from the source against nona, at this delta up to 0.64 dB
+// (docs/measurements.md, "Resampling filters").
 double defaultDelta(const EnvMap& src);
 
 // Where convert's time went, in seconds: the output image (allocate: fresh pages, faulted in

@@ -24,11 +24,14 @@ namespace occ {
 
 namespace {
 
+using detail::bilinearPatch;
 using detail::BilinearTap;
+using detail::Box;
 using detail::Filter1D;
 using detail::filter1D;
 using detail::load3;
 using detail::madd;
+using detail::Patch;
 using detail::ProgressCounter;
 using detail::samplesFor;
 using detail::separableRows;
@@ -40,35 +43,6 @@ using detail::unwrapNear;
 constexpr int kTile = 16;            // texels a side of the tiles the exact mapping is checked on
 constexpr double kTolerance = 0.02;  // source texels: largest error of the interpolated mapping
 constexpr int kMaxSamplesExact = 8;
-
-// The samples along one axis of a texel whose footprint spans `extent` source texels: k of them
-// at the centres of k equal parts of a box of Tap::boxWidth(extent) source texels around the
-// texel's centre (the whole footprint for the box filter, bit for bit its positions before the
-// box could shrink).
-struct Box {
-  int k = 2;
-  double scale = 1.0;  // the box's width over the footprint's
-  template <class Tap>
-  static Box of(double extent, int maxK = detail::kMaxSamples) {
-    if constexpr (!Tap::kShrinkBox) {
-      return {std::clamp(int(std::ceil(extent - 1e-3)), 2, maxK), 1.0};
-    } else {
-      const double w = Tap::boxWidth(extent);
-      return {std::clamp(int(std::ceil(w - 1e-3)), 1, maxK), extent > 0 ? w / extent : 0.0};
-    }
-  }
-  // Sample a of texel i of n (a position in [0, 1) over the n texels), and of texel i itself.
-  template <class Tap>
-  double at(int i, int a, int n) const {
-    if constexpr (!Tap::kShrinkBox) return (i * k + a + 0.5) / (k * n);
-    return (i + 0.5 + scale * ((a + 0.5) / k - 0.5)) / n;
-  }
-  template <class Tap>
-  double at(int i, int a) const {
-    if constexpr (!Tap::kShrinkBox) return i + (a + 0.5) / k;
-    return i + 0.5 + scale * ((a + 0.5) / k - 0.5);
-  }
-};
 
 // Resamples with the source mapping SM and the destination mapping DM known at compile time (the
 // hot loop has no virtual call and no branch on the layouts).
@@ -250,50 +224,6 @@ class Resampler {
   // x curves fast, but only errors in the texels actually read matter.
   static bool close(const Vec2d& a, const Vec2d& b, double xScale) {
     return std::abs(a.x - b.x) * xScale <= kTolerance && std::abs(a.y - b.y) <= kTolerance;
-  }
-
-  // The mapping over a tile, u, v in [0, 1]: bilinear in its corners, or biquadratic in a
-  // 3 x 3 grid of nodes (u at 0, um, 1; v at 0, vm, 1), the corners and the points the tile test
-  // maps anyway. Along u at a given v it is a polynomial a + b u + c u^2 (bilinear: c = 0).
-  struct Patch {
-    Vec2d node[3][3];  // [u][v]; a bilinear patch uses the corners [0|2][0|2]
-    double um = 0.5, vm = 0.5;
-    bool quadratic = false;
-
-    void row(double v, Vec2d& a, Vec2d& b, Vec2d& c) const {
-      if (!quadratic) {
-        const Vec2d q0 = node[0][0] + (node[0][2] - node[0][0]) * v,
-                    q2 = node[2][0] + (node[2][2] - node[2][0]) * v;
-        a = q0, b = q2 - q0, c = Vec2d(0.0);
-        return;
-      }
-      // Lagrange over the v nodes, then the u polynomial's coefficients from its three values.
-      const double l0 = (v - vm) * (v - 1) / vm, l1 = v * (v - 1) / (vm * (vm - 1)),
-                   l2 = v * (v - vm) / (1 - vm);
-      Vec2d q[3];
-      for (int k = 0; k < 3; ++k) q[k] = node[k][0] * l0 + node[k][1] * l1 + node[k][2] * l2;
-      a = q[0];
-      c = q[0] / um + q[1] / (um * (um - 1)) + q[2] / (1 - um);
-      b = q[2] - q[0] - c;
-    }
-    Vec2d at(double u, double v) const {
-      Vec2d a, b, c;
-      row(v, a, b, c);
-      return a + (b + c * u) * u;
-    }
-    Patch onLevel(double xScale) const {  // the mapping is linear in x: move it onto a level
-      Patch p = *this;
-      for (auto& col : p.node)
-        for (Vec2d& n : col) n.x *= xScale;
-      return p;
-    }
-  };
-
-  static Patch bilinearPatch(const Vec2d& p00, const Vec2d& p10, const Vec2d& p01,
-                             const Vec2d& p11) {
-    Patch p;
-    p.node[0][0] = p00, p.node[2][0] = p10, p.node[0][2] = p01, p.node[2][2] = p11;
-    return p;
   }
 
   // The tile [i0, i0 + ni) x [j0, j0 + nj) with the mapping at its corners.

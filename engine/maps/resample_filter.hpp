@@ -1,5 +1,6 @@
 // The 1-D side of the resampler (engine/maps/resample.cpp): how many samples a texel takes, and
-// the separable filter of the rows whose mapping from the source is a product of two 1-D ones.
+// the separable filter of the rows whose mapping from the source is a product of two 1-D ones,
+// and the interpolated mapping over a tile (Patch).
 // Internal to the maps module.
 #pragma once
 
@@ -79,6 +80,78 @@ Filter1D filter1D(int count, double period, const Pos& pos, double lo, double hi
     e0 = e1;
   }
   return f;
+}
+
+// The samples along one axis of a texel whose footprint spans `extent` source texels: k of them
+// at the centres of k equal parts of a box of Tap::boxWidth(extent) source texels around the
+// texel's centre (the whole footprint for the box filter, bit for bit its positions before the
+// box could shrink).
+struct Box {
+  int k = 2;
+  double scale = 1.0;  // the box's width over the footprint's
+  template <class Tap>
+  static Box of(double extent, int maxK = kMaxSamples) {
+    if constexpr (!Tap::kShrinkBox) {
+      return {std::clamp(int(std::ceil(extent - 1e-3)), 2, maxK), 1.0};
+    } else {
+      const double w = Tap::boxWidth(extent);
+      return {std::clamp(int(std::ceil(w - 1e-3)), 1, maxK), extent > 0 ? w / extent : 0.0};
+    }
+  }
+  // Sample a of texel i of n (a position in [0, 1) over the n texels), and of texel i itself.
+  template <class Tap>
+  double at(int i, int a, int n) const {
+    if constexpr (!Tap::kShrinkBox) return (i * k + a + 0.5) / (k * n);
+    return (i + 0.5 + scale * ((a + 0.5) / k - 0.5)) / n;
+  }
+  template <class Tap>
+  double at(int i, int a) const {
+    if constexpr (!Tap::kShrinkBox) return i + (a + 0.5) / k;
+    return i + 0.5 + scale * ((a + 0.5) / k - 0.5);
+  }
+};
+
+// The mapping over a tile, u, v in [0, 1]: bilinear in its corners, or biquadratic in a
+// 3 x 3 grid of nodes (u at 0, um, 1; v at 0, vm, 1), the corners and the points the tile test
+// maps anyway. Along u at a given v it is a polynomial a + b u + c u^2 (bilinear: c = 0).
+struct Patch {
+  Vec2d node[3][3];  // [u][v]; a bilinear patch uses the corners [0|2][0|2]
+  double um = 0.5, vm = 0.5;
+  bool quadratic = false;
+
+  void row(double v, Vec2d& a, Vec2d& b, Vec2d& c) const {
+    if (!quadratic) {
+      const Vec2d q0 = node[0][0] + (node[0][2] - node[0][0]) * v,
+                  q2 = node[2][0] + (node[2][2] - node[2][0]) * v;
+      a = q0, b = q2 - q0, c = Vec2d(0.0);
+      return;
+    }
+    // Lagrange over the v nodes, then the u polynomial's coefficients from its three values.
+    const double l0 = (v - vm) * (v - 1) / vm, l1 = v * (v - 1) / (vm * (vm - 1)),
+                 l2 = v * (v - vm) / (1 - vm);
+    Vec2d q[3];
+    for (int k = 0; k < 3; ++k) q[k] = node[k][0] * l0 + node[k][1] * l1 + node[k][2] * l2;
+    a = q[0];
+    c = q[0] / um + q[1] / (um * (um - 1)) + q[2] / (1 - um);
+    b = q[2] - q[0] - c;
+  }
+  Vec2d at(double u, double v) const {
+    Vec2d a, b, c;
+    row(v, a, b, c);
+    return a + (b + c * u) * u;
+  }
+  Patch onLevel(double xScale) const {  // the mapping is linear in x: move it onto a level
+    Patch p = *this;
+    for (auto& col : p.node)
+      for (Vec2d& n : col) n.x *= xScale;
+    return p;
+  }
+};
+
+inline Patch bilinearPatch(const Vec2d& p00, const Vec2d& p10, const Vec2d& p01, const Vec2d& p11) {
+  Patch p;
+  p.node[0][0] = p00, p.node[2][0] = p10, p.node[0][2] = p01, p.node[2][2] = p11;
+  return p;
 }
 
 // The destination rows [first, second) whose mapping from the source is separable (none when
