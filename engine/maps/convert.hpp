@@ -48,8 +48,11 @@ EnvMap loadPanoramaOrMap(const std::string& path, const PanoramaOptions& options
 // wrap) and bilinearly interpolated otherwise.
 EnvMap withGuard(const EnvMap& map, int guard);
 
-// The source's angular resolution: its delta (2 pi / W for an equirect image). Converting at
-// this delta models what the source holds, with no upsampling beyond its detail.
+// The delta maps are made at: the source's (2 pi / W for an equirect image) over sqrt 2, twice
+// the texels the source's own resolution needs. The resampled map is then interpolated again by
+// the view: with the default filter, a view of a map at the source's delta is up to 1.9 dB below
+// one reprojected straight from the source against nona, at this delta up to 0.64 dB
+// (docs/measurements.md, "Resampling filters").
 double defaultDelta(const EnvMap& src);
 
 // Where convert's time went, in seconds: the output image (allocate: fresh pages, faulted in
@@ -63,13 +66,15 @@ struct ConvertTiming {
 // The taps the resampler averages over each texel's footprint. Box: bilinear taps, a box filter
 // over the footprint of the bilinearly reconstructed source (blurs twice where the texels are no
 // larger than the source's). CatmullRom: Catmull-Rom taps clamped to the range of the 2 x 2
-// source texels around each (no ringing): the footprint's box over a sharp reconstruction, which
-// reconstructs where the texel is smaller than the source's and integrates where it is larger,
-// continuously between. docs/measurements.md ("Resampling filters") compares them.
+// source texels around each (no ringing), over a box shrunk by the cubic's width: one tap at the
+// texel's centre where the texel is no larger than the source's (it reconstructs), the whole
+// footprint where it is much larger (it integrates), continuously between; where the taps' range
+// is large beside the source's mean (a sun) it fades to the box filter, which keeps the energy.
+// docs/measurements.md ("Resampling filters") compares them.
 enum class ResampleFilter : std::uint8_t { Box, CatmullRom };
 inline constexpr ResampleFilter kAllResampleFilters[] = {ResampleFilter::Box,
                                                          ResampleFilter::CatmullRom};
-inline constexpr ResampleFilter kDefaultResampleFilter = ResampleFilter::Box;
+inline constexpr ResampleFilter kDefaultResampleFilter = ResampleFilter::CatmullRom;
 const char* resampleFilterName(ResampleFilter f);  // "box", "catmull-rom"
 std::optional<ResampleFilter> parseResampleFilter(const std::string& name);
 
@@ -98,8 +103,7 @@ EnvMap convert(const EnvMap& src, const Layout& dst, const ProgressFn& progress 
 // as convert's.
 class ConvertBands {
  public:
-  ConvertBands(const EnvMap& src, const Layout& dst,
-               ResampleFilter filter = kDefaultResampleFilter,
+  ConvertBands(const EnvMap& src, const Layout& dst, ResampleFilter filter = kDefaultResampleFilter,
                const Mat3d& sourceRotation = Mat3d(1.0));
   ~ConvertBands();
   ConvertBands(const ConvertBands&) = delete;

@@ -24,10 +24,14 @@ namespace occ {
 
 namespace {
 
+using detail::bilinearPatch;
+using detail::BilinearTap;
+using detail::Box;
 using detail::Filter1D;
 using detail::filter1D;
 using detail::load3;
 using detail::madd;
+using detail::Patch;
 using detail::ProgressCounter;
 using detail::samplesFor;
 using detail::separableRows;
@@ -222,50 +226,6 @@ class Resampler {
     return std::abs(a.x - b.x) * xScale <= kTolerance && std::abs(a.y - b.y) <= kTolerance;
   }
 
-  // The mapping over a tile, u, v in [0, 1]: bilinear in its corners, or biquadratic in a
-  // 3 x 3 grid of nodes (u at 0, um, 1; v at 0, vm, 1), the corners and the points the tile test
-  // maps anyway. Along u at a given v it is a polynomial a + b u + c u^2 (bilinear: c = 0).
-  struct Patch {
-    Vec2d node[3][3];  // [u][v]; a bilinear patch uses the corners [0|2][0|2]
-    double um = 0.5, vm = 0.5;
-    bool quadratic = false;
-
-    void row(double v, Vec2d& a, Vec2d& b, Vec2d& c) const {
-      if (!quadratic) {
-        const Vec2d q0 = node[0][0] + (node[0][2] - node[0][0]) * v,
-                    q2 = node[2][0] + (node[2][2] - node[2][0]) * v;
-        a = q0, b = q2 - q0, c = Vec2d(0.0);
-        return;
-      }
-      // Lagrange over the v nodes, then the u polynomial's coefficients from its three values.
-      const double l0 = (v - vm) * (v - 1) / vm, l1 = v * (v - 1) / (vm * (vm - 1)),
-                   l2 = v * (v - vm) / (1 - vm);
-      Vec2d q[3];
-      for (int k = 0; k < 3; ++k) q[k] = node[k][0] * l0 + node[k][1] * l1 + node[k][2] * l2;
-      a = q[0];
-      c = q[0] / um + q[1] / (um * (um - 1)) + q[2] / (1 - um);
-      b = q[2] - q[0] - c;
-    }
-    Vec2d at(double u, double v) const {
-      Vec2d a, b, c;
-      row(v, a, b, c);
-      return a + (b + c * u) * u;
-    }
-    Patch onLevel(double xScale) const {  // the mapping is linear in x: move it onto a level
-      Patch p = *this;
-      for (auto& col : p.node)
-        for (Vec2d& n : col) n.x *= xScale;
-      return p;
-    }
-  };
-
-  static Patch bilinearPatch(const Vec2d& p00, const Vec2d& p10, const Vec2d& p01,
-                             const Vec2d& p11) {
-    Patch p;
-    p.node[0][0] = p00, p.node[2][0] = p10, p.node[0][2] = p01, p.node[2][2] = p11;
-    return p;
-  }
-
   // The tile [i0, i0 + ni) x [j0, j0 + nj) with the mapping at its corners.
   void tile(int i0, int j0, int ni, int nj, Vec2d p00, Vec2d p10, Vec2d p01, Vec2d p11) {
     if (j0 >= wy1_ || j0 + nj <= wy0_) return;  // none of its texels in the window
@@ -343,27 +303,39 @@ class Resampler {
     // The footprint from the bilinear part, A + B u + C v + D u v.
     const Vec2d B = p.node[2][0] - p.node[0][0], C = p.node[0][2] - p.node[0][0];
     const Vec2d D = p.node[2][2] - p.node[2][0] - p.node[0][2] + p.node[0][0];
-    const int ki = samplesFor(std::max(glm::length(B), glm::length(B + D)) / ni);
-    const int kj = samplesFor(std::max(glm::length(C), glm::length(C + D)) / nj);
+    const double eu = std::max(glm::length(B), glm::length(B + D)) / ni;
+    const double ev = std::max(glm::length(C), glm::length(C + D)) / nj;
+    const Box bu = Box::of<Tap>(eu), bv = Box::of<Tap>(ev);
+    const int ki = bu.k, kj = bv.k;
     if constexpr (Tap::kFastPaths)
       if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
-    if (p.quadratic) return false;
-    // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
-    // tap per sample, which wraps and clamps.
-    const float norm = 1.0f / float(ki * kj);
-    for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
-      float* o = at(i0, j);
-      for (int i = 0; i < ni; ++i, o += 3) {
-        __m128 acc = _mm_setzero_ps();
-        for (int b = 0; b < kj; ++b) {
-          Vec2d base, slope, curve;
-          p.row(((j - j0) * kj + b + 0.5) / (kj * nj), base, slope, curve);
-          for (int a = 0; a < ki; ++a) {
-            const Vec2d q = base + slope * ((i * ki + a + 0.5) / (ki * ni));
-            acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y)));
+    if constexpr (Tap::kShrinkBox) {
+      const Box fu = Box::of<BilinearTap>(eu), fv = Box::of<BilinearTap>(ev);
+      for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+        float* o = at(i0, j);
+        for (int i = 0; i < ni; ++i, o += 3)
+          store3(o, sharpTexel(lv, bu, bv, fu, fv, i, j - j0, ni, nj,
+                               [&](double u, double v) { return p.at(u, v); }));
+      }
+    } else {
+      if (p.quadratic) return false;
+      // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
+      // tap per sample, which wraps and clamps.
+      const float norm = 1.0f / float(ki * kj);
+      for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+        float* o = at(i0, j);
+        for (int i = 0; i < ni; ++i, o += 3) {
+          __m128 acc = _mm_setzero_ps();
+          for (int b = 0; b < kj; ++b) {
+            Vec2d base, slope, curve;
+            p.row(bv.at<Tap>(j - j0, b, nj), base, slope, curve);
+            for (int a = 0; a < ki; ++a) {
+              const Vec2d q = base + slope * bu.at<Tap>(i, a, ni);
+              acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y)));
+            }
           }
+          store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
         }
-        store3(o, _mm_mul_ps(acc, _mm_set1_ps(norm)));
       }
     }
     return true;
@@ -451,6 +423,36 @@ class Resampler {
     return true;
   }
 
+  // A texel of the sharp filters (Tap::kShrinkBox): the mean of the sharp taps over the shrunk
+  // box (su x sv), where they are all sharp (alpha 1, per channel: Tap::at lowers alpha where
+  // the taps' range is large); elsewhere blended by alpha with the box filter's texel over the
+  // whole footprint (fu x fv bilinear taps), which keeps a sun's energy. pos(u, v): the level
+  // pixel coordinates at (u, v), texel i of ni (j of nj) spanning [i, i + 1) / ni.
+  template <class Pos>
+  __m128 sharpTexel(const SourceLevel& lv, const Box& su, const Box& sv, const Box& fu,
+                    const Box& fv, int i, int j, int ni, int nj, const Pos& pos) const {
+    __m128 acc = _mm_setzero_ps(), alpha = _mm_set1_ps(1.0f);
+    for (int b = 0; b < sv.k; ++b) {
+      const double v = sv.at<Tap>(j, b, nj);
+      for (int a = 0; a < su.k; ++a) {
+        const Vec2d q = pos(su.at<Tap>(i, a, ni), v);
+        acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y), alpha));
+      }
+    }
+    acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(su.k * sv.k)));
+    if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
+    __m128 box = _mm_setzero_ps();
+    for (int b = 0; b < fv.k; ++b) {
+      const double v = fv.at<BilinearTap>(j, b, nj);
+      for (int a = 0; a < fu.k; ++a) {
+        const Vec2d q = pos(fu.at<BilinearTap>(i, a, ni), v);
+        box = _mm_add_ps(box, tap(lv, float(q.x), float(q.y)));
+      }
+    }
+    box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
+    return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
+  }
+
   // A texel where the mapping is not smooth (a seam crosses it, or it is close to a pole):
   // every sample mapped exactly. Where the texel's centre differences show no seam they pick
   // the level and sample count as above; across a seam level 0 with the count from the ratio of
@@ -462,7 +464,8 @@ class Resampler {
     const Vec2d dj = exact(x, y + 0.25, pc) - exact(x, y - 0.25, pc);
     const double jump = 0.25 * levels_[0].w;
     float* o = at(i, j);
-    int level = 0, k;
+    int level = 0;
+    double extent;
     if (std::max({std::abs(di.x), std::abs(di.y), std::abs(dj.x), std::abs(dj.y)}) < jump) {
       // di, dj span half a texel: double them for the texel's footprint.
       const double ry = std::abs(di.y) + std::abs(dj.y);
@@ -470,22 +473,32 @@ class Resampler {
       const double s = levels_[std::size_t(level)].xScale;
       const double span =
           2 * std::max(glm::length(Vec2d(di.x * s, di.y)), glm::length(Vec2d(dj.x * s, dj.y)));
-      k = std::clamp(int(std::ceil(span - 1e-3)), 2, kMaxSamplesExact);
+      extent = span;
     } else {
       const int si = std::clamp(int(pc.x), 0, levels_[0].w - 1),
                 sj = std::clamp(int(pc.y), 0, levels_[0].h - 1);
       const double ratio =
           std::sqrt(dm_.solidAngle(i, j) / std::max(sm_.solidAngle(si, sj), 1e-30));
-      k = std::clamp(int(std::ceil(ratio - 1e-3)), 2, kMaxSamplesExact);
+      extent = ratio;
     }
+    const Box box = Box::of<Tap>(extent, kMaxSamplesExact);
     const SourceLevel& lv = levels_[std::size_t(level)];
-    __m128 acc = _mm_setzero_ps();
-    for (int b = 0; b < k; ++b)
-      for (int a = 0; a < k; ++a) {
-        const Vec2d p = exact(i + (a + 0.5) / k, j + (b + 0.5) / k);
-        acc = _mm_add_ps(acc, tap_.at(lv, float(p.x * lv.xScale), float(p.y)));
-      }
-    store3(o, _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(k * k))));
+    if constexpr (Tap::kShrinkBox) {
+      const Box full = Box::of<BilinearTap>(extent, kMaxSamplesExact);
+      store3(o, sharpTexel(lv, box, box, full, full, i, j, 1, 1, [&](double u, double v) {
+               const Vec2d q = exact(u, v);
+               return Vec2d(q.x * lv.xScale, q.y);
+             }));
+    } else {
+      const int k = box.k;
+      __m128 acc = _mm_setzero_ps();
+      for (int b = 0; b < k; ++b)
+        for (int a = 0; a < k; ++a) {
+          const Vec2d p = exact(box.at<Tap>(i, a), box.at<Tap>(j, b));
+          acc = _mm_add_ps(acc, tap_.at(lv, float(p.x * lv.xScale), float(p.y)));
+        }
+      store3(o, _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(k * k))));
+    }
   }
 
   const Tap tap_;
@@ -493,8 +506,8 @@ class Resampler {
   const DM& dm_;
   const std::vector<SourceLevel>& levels_;
   int w_, h_;
-  double period_;         // source texels per turn of a wrapping source, else 0
-  Mat3d rotation_;        // the result's direction -> the source's (convert's sourceRotation)
+  double period_;   // source texels per turn of a wrapping source, else 0
+  Mat3d rotation_;  // the result's direction -> the source's (convert's sourceRotation)
   bool rotated_;
   float* out_ = nullptr;  // the window's rows [wy0_, wy1_)
   int wy0_ = 0, wy1_ = 0;
@@ -504,7 +517,7 @@ class Resampler {
 }  // namespace
 
 double defaultDelta(const EnvMap& src) {
-  return src.layout.delta();
+  return src.layout.delta() / std::sqrt(2.0);
 }
 
 std::optional<ResampleFilter> parseResampleFilter(const std::string& name) {
@@ -553,8 +566,8 @@ std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& 
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
       auto make = [&](auto tap) -> std::unique_ptr<RowResampler> {
-        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(
-            sm, dm, levels, dst.width(), dst.height(), tap, rotation);
+        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(sm, dm, levels, dst.width(),
+                                                                       dst.height(), tap, rotation);
       };
       if (filter == ResampleFilter::CatmullRom) return make(CatmullRomTap{mean});
       return make(BilinearTap{});
