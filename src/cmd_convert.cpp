@@ -96,7 +96,8 @@ occ::cli::Register reg{
            ->capture_default_str();
        auto* d = app.add_option("--delta", o->delta,
                                 "Angular texel size at the equator, radians (default: the "
-                                "source's own over sqrt 2, twice its texels)")
+                                "source's own over sqrt 2, twice its texels; the source's own where "
+                                "that map does not fit --memory)")
                      ->check(CLI::Range(1e-5, 0.5));
        app.add_option("--filter", o->filter,
                       "Resampling filter: catmull-rom (clamped cubic taps, sharp where texels are "
@@ -233,17 +234,39 @@ int run(const Options& o) {
         o.in.c_str(), (long long)counts.nan, (long long)counts.inf, (long long)counts.negative,
         o.negatives == "clamp" ? "clamped to 0" : "kept");
 
+  const bool chosenDelta = o.width > 0 || o.delta > 0;
   const double delta = o.width > 0 ? occ::kTwoPi / o.width : o.delta > 0 ? o.delta : occ::defaultDelta(src);
-  occ::Layout dst;
-  try {
-    // The guard band every level of a map file has (also latlong's: the file is not 2:1).
-    dst = occ::Layout::fromDelta(*kind, delta, occ::kRenderGuard);
-  } catch (const std::exception& e) {
-    throw Failure(std::string("delta ") + std::to_string(delta) + ": " + e.what());
-  }
+  const auto layoutAt = [&](double d) {
+    try {
+      // The guard band every level of a map file has (also latlong's: the file is not 2:1).
+      return occ::Layout::fromDelta(*kind, d, occ::kRenderGuard);
+    } catch (const std::exception& e) {
+      throw Failure(std::string("delta ") + std::to_string(d) + ": " + e.what());
+    }
+  };
+  occ::Layout dst = layoutAt(delta);
   // The output is written in bands (writeMapInBands): what it holds must fit the budget.
+  const auto bandBytes = [&](const occ::Layout& l) {
+    return occ::mapBandBytes(l, occ::bandRowsFor(l, budget), o.tile);
+  };
+  std::int64_t outBytes = bandBytes(dst);
+  if (outBytes > budget && !chosenDelta) {
+    // The default's twice the texels do not fit (a source of about 16K and more at the default
+    // budget, whose level 1 is held whole as float): the source's own delta, said on stderr.
+    const occ::Layout own = layoutAt(src.layout.delta());
+    if (const std::int64_t ownBytes = bandBytes(own); ownBytes <= budget) {
+      std::fprintf(stderr,
+                   "occ convert: at the default delta (the source's / sqrt 2) the %d x %d map "
+                   "needs %s MiB, more than the budget of %lld MiB: converting at the source's "
+                   "delta (%d x %d); --memory %lld keeps the default\n",
+                   dst.width(), dst.height(),
+                   occ::formatFixed(double(outBytes) / double(1 << 20), 2).c_str(),
+                   (long long)(budget >> 20), own.width(), own.height(),
+                   (long long)((outBytes + (1 << 20) - 1) >> 20));
+      dst = own, outBytes = ownBytes;
+    }
+  }
   const int bandRows = occ::bandRowsFor(dst, budget);
-  const std::int64_t outBytes = occ::mapBandBytes(dst, bandRows, o.tile);
   if (outBytes > budget)
     throw Failure(o.out + ": writing a " + std::to_string(dst.width()) + " x " +
                   std::to_string(dst.height()) + " map needs " +

@@ -27,7 +27,9 @@ CmdResult occ(const std::string& args) {
   return test::runOcc(args, fs::path(test::tmpPath("stdout.txt")).parent_path().string());
 }
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+std::string q(const std::string& s) {
+  return "'" + s + "'";
+}
 
 using test::writeImage;
 
@@ -35,12 +37,14 @@ std::vector<float> gradient(int w, int h, int nch, float scale) {
   std::vector<float> px(std::size_t(w) * h * nch);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      for (int c = 0; c < nch; ++c) px[(std::size_t(y) * w + x) * nch + c] = scale * float(x + y + c) / float(w + h);
+      for (int c = 0; c < nch; ++c)
+        px[(std::size_t(y) * w + x) * nch + c] = scale * float(x + y + c) / float(w + h);
   return px;
 }
 
 // A failure: exit 1, one line on stderr that names `file`, and no output file.
-void expectFailure(const CmdResult& r, const std::string& file, const std::string& out, const std::string& what) {
+void expectFailure(const CmdResult& r, const std::string& file, const std::string& out,
+                   const std::string& what) {
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
@@ -88,7 +92,8 @@ TEST(CliConvert, NanInfNegativesAndASunAreCountedAndMakeAFloatMap) {
   writeImage(in, 64, 32, 3, OIIO::TypeDesc::FLOAT, px);
   const CmdResult r = occ("convert " + q(in) + " " + q(out) + " --layout octahedral");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("1 NaN texels set to 0, 1 Inf texels set to the largest finite value, 2 negative texels kept"),
+  EXPECT_NE(r.out.find("1 NaN texels set to 0, 1 Inf texels set to the largest finite value, 2 "
+                       "negative texels kept"),
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("pixel type float: "), std::string::npos) << r.out;
@@ -137,12 +142,14 @@ TEST(CliConvert, BadInputsFailWithOneLineNamingTheFileAndNoOutput) {
 TEST(CliBenchConvert, TimesEveryLayoutAndWritesEveryRun) {
   const std::string in = test::tmpPath("bench-pano.exr"), csv = test::tmpPath("bench.csv");
   writeImage(in, 128, 64, 3, OIIO::TypeDesc::FLOAT, gradient(128, 64, 3, 2.0f));
-  const CmdResult r = occ("bench-convert " + q(in) + " --size 256 --runs 2 --layouts cross,cube --csv " + q(csv));
+  const CmdResult r =
+      occ("bench-convert " + q(in) + " --size 256 --runs 2 --layouts cross,cube --csv " + q(csv));
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("resampled to 256 x 128 float"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\ncross "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\ncube "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("target 50 Mtexels/s (cross): median whole conversion "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("target 50 Mtexels/s (cross): median whole conversion "), std::string::npos)
+      << r.out;
   std::ifstream f(csv);
   std::string line;
   std::vector<std::string> lines;
@@ -173,7 +180,8 @@ TEST(CliConvert, UsageErrorsExitTwo) {
 }
 
 // The budget (--memory MiB, or --max-memory GiB): the output is written in bands, two bands (one
-// filled while the other is written) and its level 1 must fit; the input is held whole as float and may take twice the budget.
+// filled while the other is written) and its level 1 must fit; the input is held whole as float
+// and may take twice the budget.
 TEST(CliConvert, MemoryBudget) {
   const std::string in = test::tmpPath("pano.exr"), out = test::tmpPath("out.exr");
   writeImage(in, 1024, 512, 3, OIIO::TypeDesc::FLOAT,
@@ -188,6 +196,19 @@ TEST(CliConvert, MemoryBudget) {
   const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --width 1024 --memory 5");
   EXPECT_EQ(ok.status, 0) << ok.err;
   EXPECT_EQ(occ("info " + q(out) + " --memory 4").status, 0);
+  // Without --width or --delta, a map whose default twice the texels do not fit is made at the
+  // source's own delta, and stderr says so; with room, the default holds.
+  const CmdResult own = occ("convert " + q(in) + " " + q(out) + " --memory 5");
+  ASSERT_EQ(own.status, 0) << own.err;
+  EXPECT_NE(own.err.find("more than the budget of 5 MiB: converting at the source's delta "
+                         "(1032 x 668); --memory "),
+            std::string::npos)
+      << own.err;
+  EXPECT_EQ(readMapHeader(out).layout.width(), 1032);
+  const CmdResult roomy = occ("convert " + q(in) + " " + q(out) + " --memory 64");
+  ASSERT_EQ(roomy.status, 0) << roomy.err;
+  EXPECT_EQ(roomy.err.find("converting at the source's delta"), std::string::npos) << roomy.err;
+  EXPECT_GT(readMapHeader(out).layout.width(), 1400);
 }
 
 // A tiled map end to end: --tile, what info prints of it, and the bad tiled files (truncated,
@@ -262,8 +283,7 @@ TEST(CliConvert, A4096WidePanoramaConvertsAndInfoAnswersFromACoarseLevel) {
   EXPECT_EQ(h.tileSize, kDefaultTileSize);
   const CmdResult info = occ("info --json " + q(out));
   ASSERT_EQ(info.status, 0) << info.err;
-  EXPECT_NE(info.out.find("\"stats_level\": 2, \"stats_texels\": " +
-                          std::to_string(1456 * 938)),
+  EXPECT_NE(info.out.find("\"stats_level\": 2, \"stats_texels\": " + std::to_string(1456 * 938)),
             std::string::npos)
       << info.out;
   const std::size_t at = info.out.find("\"mean\": ");
