@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -258,7 +259,9 @@ struct NextLevelStream::Impl {
   std::vector<std::array<int, 2>> exact;                               // (i, j) of the exact texels
   std::vector<Tap> taps;                                               // 4 per exact texel
   std::vector<Need> needs;                                             // by row
-  std::vector<float> values;  // 4 texels of 3 floats per tap
+  std::vector<float> values;       // 4 texels of 3 floats per tap
+  std::vector<float> exactValues;  // 3 per exact texel, once finishExact has made them
+  bool exactDone = false;
   std::size_t nextNeed = 0;
   std::vector<float> window;  // finer rows windowLo .. (the last band's first row) - 1
   int windowLo = 0, received = 0, nextRow = 0;
@@ -360,12 +363,20 @@ EnvMap NextLevelStream::finish(const MapMetadata& meta) {
 }
 
 void NextLevelStream::finishInto(EnvMap& level) {
-  Impl& s = *impl_;
-  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
-    throw std::logic_error("NextLevelStream: finished before every row was added");
+  const Impl& s = *impl_;
   if (!(level.layout == s.plan.coarse) ||
       level.rgb.size() != std::size_t(s.plan.coarse.texelCount()) * 3)
     throw std::logic_error("NextLevelStream: finishInto a level of another layout");
+  if (!s.exactDone) finishExact();
+  finishRows(0, level.height(), level.rgb.data());
+}
+
+void NextLevelStream::finishExact() {
+  Impl& s = *impl_;
+  if (s.exactDone) return;
+  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
+    throw std::logic_error("NextLevelStream: finished before every row was added");
+  s.exactValues.resize(s.exact.size() * 3);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.exact.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t e = r.begin(); e != r.end(); ++e) {
@@ -376,13 +387,56 @@ void NextLevelStream::finishInto(EnvMap& level) {
                           blend(s.taps[e * 4 + q], v, v + 3, v + 6, v + 9, c);
                           for (int k = 0; k < 3; ++k) sum[k] += c[k];
                         }
-                        float* o = level.texel(s.exact[e][0], s.exact[e][1]);
+                        float* o = s.exactValues.data() + e * 3;
                         for (int k = 0; k < 3; ++k) {
                           o[k] = float(0.25 * sum[k]);
                           if (s.storeHalf) o[k] = float(toHalf(o[k]));
                         }
                       }
                     });
+  // What the taps read is no longer needed.
+  s.taps = {}, s.needs = {}, s.values = {}, s.window = {};
+  s.exactDone = true;
+}
+
+void NextLevelStream::finishRows(int firstRow, int rows, float* rgb) const {
+  const Impl& s = *impl_;
+  if (!s.exactDone) throw std::logic_error("NextLevelStream: finishRows before finishExact");
+  if (firstRow < 0 || rows < 0 || firstRow + rows > s.plan.coarse.height())
+    throw std::logic_error("NextLevelStream: finishRows beyond the coarser level");
+  // The exact texels are in order of rows, and of columns within a row.
+  const auto byRow = [](const std::array<int, 2>& e, int j) { return e[1] < j; };
+  const auto b = std::lower_bound(s.exact.begin(), s.exact.end(), firstRow, byRow);
+  const auto e = std::lower_bound(b, s.exact.end(), firstRow + rows, byRow);
+  const std::size_t w3 = std::size_t(s.plan.coarse.width()) * 3;
+  for (auto it = b; it != e; ++it) {
+    const float* v = s.exactValues.data() + std::size_t(it - s.exact.begin()) * 3;
+    float* o = rgb + std::size_t((*it)[1] - firstRow) * w3 + std::size_t((*it)[0]) * 3;
+    o[0] = v[0], o[1] = v[1], o[2] = v[2];
+  }
+}
+
+std::int64_t NextLevelStream::bytesHeld(const Layout& finer, bool storeHalf, int finerRows) {
+  const Plan plan(finer);
+  const std::int64_t cw = plan.coarse.width(), ch = plan.coarse.height();
+  std::int64_t rows = 0, columns = 0;
+  for (const Axis::Taps& t : plan.ay.taps) rows += t.n == 0;
+  for (const Axis::Taps& t : plan.ax.taps) columns += t.n == 0;
+  // Clover's diagonals: |b| within 3 texels of |a| is two runs of at most 7 texels a row in
+  // each square and diagonal sign, 16 with room.
+  const std::int64_t exact = rows * cw + columns * ch + (plan.clover ? 16 * ch * plan.pc.nx : 0);
+  const std::int64_t perExact =
+      std::int64_t(sizeof(std::array<int, 2>) + 4 * sizeof(Tap) + 16 * sizeof(Impl::Need) +
+                   16 * 3 * sizeof(float) + 3 * sizeof(float) + sizeof(int));
+  const std::int64_t fw3 = std::int64_t(finer.width()) * 3, cw3 = cw * 3;
+  const std::int64_t threads = tbb::this_task_arena::max_concurrency();
+  // The kept finer rows (at most 4) and their copy; a call's coarser rows (half its finer
+  // rows, and the two the window completes); each task's blended row and coarser row.
+  const std::int64_t window = 2 * 4 * fw3 * std::int64_t(sizeof(float));
+  const std::int64_t out =
+      (std::int64_t(finerRows) / 2 + 2) * cw3 * std::int64_t(storeHalf ? 2 : 4);
+  const std::int64_t tasks = threads * (fw3 + cw3) * std::int64_t(sizeof(float));
+  return exact * perExact + ch * std::int64_t(sizeof(std::vector<int>)) + window + out + tasks;
 }
 
 }  // namespace occ

@@ -15,6 +15,7 @@
 
 #include "engine/maps/env_map.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -66,6 +67,18 @@ class NextLevelStream {
   // The exact texels written into `level` (the coarser layout, holding the rows rowsOut was
   // given, as float), once every finer row has been added: then it is finish's level.
   void finishInto(EnvMap& level);
+  // The same in bands, for a writer that reads the coarser level back band by band: the exact
+  // texels' values are computed once (the finer texels their taps read are then released);
+  // finishRows writes those of coarser rows firstRow .. firstRow + rows - 1 into rgb (the
+  // coarser width * 3 floats a row, holding those rows as rowsOut gave them), any rows in any
+  // order.
+  void finishExact();
+  void finishRows(int firstRow, int rows, float* rgb) const;
+
+  // What a stream with rowsOut holds at most, in bytes, when its finer rows arrive in calls of
+  // at most finerRows rows: the finer texels the exact taps read, the taps and the exact texels'
+  // values, the finer rows kept between calls and the coarser rows of one call (as stored).
+  static std::int64_t bytesHeld(const Layout& finer, bool storeHalf, int finerRows);
 
  private:
   struct Impl;

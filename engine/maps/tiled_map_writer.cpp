@@ -5,15 +5,17 @@
 #include "engine/maps/tiled_map.hpp"
 #include "engine/maps/tiled_map_detail.hpp"
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfIO.h>
-#include <OpenEXR/ImfInputFile.h>
-#include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfThreading.h>
+#include <fcntl.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <future>
 #include <memory>
 #include <optional>
@@ -35,139 +37,173 @@ int bandRowsFor(const Layout& layout, std::int64_t budget) {
       std::clamp<std::int64_t>(bytes / (std::int64_t(layout.width()) * 12), 1, layout.height()));
 }
 
+namespace {
+
+constexpr std::int64_t kFloatTexel = 3 * sizeof(float);
+
+// The bands of level `level` (k >= 1) as it is read back: the rows that hold about what a band
+// of level 0 holds, whole rows of tiles.
+int levelBandRows(const Layout& level, std::int64_t bandBytes, int tileSize) {
+  return mapBandRows(level, int(bandBytes / (std::int64_t(level.width()) * kFloatTexel)), tileSize);
+}
+
+// A coarser level no larger than a band of level 0 is held whole (as float), and it and the
+// levels after it are made and written as writeMap makes them; a larger one waits in a scratch
+// file.
+bool heldWhole(const Layout& level, std::int64_t bandBytes) {
+  return level.texelCount() * kFloatTexel <= bandBytes;
+}
+
+// What writeTileRows and OpenEXR's compression hold for a part of width w: a row of tiles as
+// half, and a tile's uncompressed and compressed buffers for two tiles per thread.
+std::int64_t tileRowBytes(int w, int tileSize) {
+  const std::int64_t tile = std::int64_t(tileSize) * tileSize * kFloatTexel;
+  return std::int64_t(tileSize) * w * 6 + 2 * std::int64_t(Imf::globalThreadCount() + 1) * 2 * tile;
+}
+
+}  // namespace
+
 std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize) {
   const std::vector<Layout> levels = levelLayouts(layout);
-  const std::int64_t row = std::int64_t(layout.width()) * 12;
-  const std::int64_t level1 = levels.size() > 1 ? levels[1].texelCount() * 12 : 0;
-  return row * (2 * mapBandRows(layout, bandRows, tileSize) + tileSize) + level1;
+  const int n = int(levels.size());
+  const int band = mapBandRows(layout, bandRows, tileSize);
+  const std::int64_t bandBytes = std::int64_t(band) * layout.width() * kFloatTexel;
+  // Level k's stream into level k + 1 and, when that is held whole, level k + 1.
+  auto next = [&](int k, int rows) -> std::int64_t {
+    if (k + 1 >= n) return 0;
+    const Layout& c = levels[std::size_t(k + 1)];
+    return NextLevelStream::bytesHeld(levels[std::size_t(k)], false, rows) +
+           (heldWhole(c, bandBytes) ? c.texelCount() * kFloatTexel : 0);
+  };
+  // Level 0: two bands.
+  std::int64_t most = 2 * bandBytes + tileRowBytes(layout.width(), tileSize) + next(0, band);
+  for (int k = 1; k < n; ++k) {
+    const Layout& l = levels[std::size_t(k)];
+    if (heldWhole(l, bandBytes)) {
+      // writeCoarserLevels: this level and the next one made while it is written.
+      most =
+          std::max(most, l.texelCount() * kFloatTexel * 5 / 4 + tileRowBytes(l.width(), tileSize));
+      break;
+    }
+    // A band read back (and its halves as read), the exact texels of the stream that made it.
+    const int rows = levelBandRows(l, bandBytes, tileSize);
+    const std::int64_t read = std::int64_t(rows) * l.width() * (kFloatTexel + 6);
+    most = std::max(most, read + tileRowBytes(l.width(), tileSize) + next(k, rows) +
+                              NextLevelStream::bytesHeld(levels[std::size_t(k - 1)], false, 0));
+  }
+  return most;
 }
 
 namespace {
 
-// Bytes in blocks (growing never copies, so never holds twice what it has).
-class ScratchBytes {
+// The rows of a coarser level as its stream makes them (Imath::half or float, as the map
+// stores them, the exact texels not yet filled in), read back band by band once the finer
+// level is done: in a scratch file beside the map's temporary file, or whole in memory for a
+// level no larger than a band. The file is unlinked as soon as it is made (nothing is left
+// behind, whatever ends the process) and lives in the page cache: the rows of a 32768-wide
+// map's level 1 (1.9 GiB as float) are not the process's memory.
+class LevelRows {
  public:
-  static constexpr std::size_t kBlock = std::size_t(4) << 20;
-  std::uint64_t size() const { return size_; }
-  void write(std::uint64_t pos, const char* c, std::size_t n) {
-    if (pos > size_) {  // a gap (OpenEXR leaves none) reads as zeros
-      const std::vector<char> zeros(std::size_t(pos - size_), '\0');
-      write(size_, zeros.data(), zeros.size());
+  LevelRows(const Layout& level, bool half, bool whole, const std::string& besides)
+      : layout_(level), half_(half) {
+    if (whole) {
+      whole_ = allocateEnvMap(level, Fill::None);  // every row is added before it is read
+      return;
     }
-    for (; n > 0;) {
-      const std::size_t b = std::size_t(pos / kBlock), o = std::size_t(pos % kBlock);
-      // Not zeroed: every byte up to size() is written before it is read.
-      while (blocks_.size() <= b) blocks_.push_back(std::unique_ptr<char[]>(new char[kBlock]));
-      const std::size_t k = std::min(n, kBlock - o);
-      std::memcpy(blocks_[b].get() + o, c, k);
-      pos += k, c += k, n -= k;
-    }
-    size_ = std::max<std::uint64_t>(size_, pos);
+    std::string name = std::filesystem::path(besides).parent_path().string();
+    name += (name.empty() ? "" : "/") + std::string(".occ-level-XXXXXX");
+    fd_ = ::mkstemp(name.data());
+    if (fd_ < 0)
+      throw std::runtime_error("cannot make a scratch file beside it: " +
+                               std::string(std::strerror(errno)));
+    ::unlink(name.c_str());
   }
-  void read(std::uint64_t pos, char* c, std::size_t n) const {
-    if (pos + n > size_) throw std::runtime_error("level 1 scratch: read past its end");
-    for (; n > 0;) {
-      const std::size_t b = std::size_t(pos / kBlock), o = std::size_t(pos % kBlock);
-      const std::size_t k = std::min(n, kBlock - o);
-      std::memcpy(c, blocks_[b].get() + o, k);
-      pos += k, c += k, n -= k;
-    }
+  ~LevelRows() {
+    if (fd_ >= 0) ::close(fd_);
   }
+  LevelRows(const LevelRows&) = delete;
+  LevelRows& operator=(const LevelRows&) = delete;
 
- private:
-  std::vector<std::unique_ptr<char[]>> blocks_;
-  std::uint64_t size_ = 0;
-};
+  bool whole() const { return fd_ < 0; }
 
-class ScratchOut final : public Imf::OStream {
- public:
-  explicit ScratchOut(ScratchBytes& b) : Imf::OStream("level 1 scratch"), b_(b) {}
-  void write(const char c[], int n) override {
-    b_.write(pos_, c, std::size_t(n));
-    pos_ += std::uint64_t(n);
-  }
-  std::uint64_t tellp() override { return pos_; }
-  void seekp(std::uint64_t pos) override { pos_ = pos; }
-
- private:
-  ScratchBytes& b_;
-  std::uint64_t pos_ = 0;
-};
-
-class ScratchIn final : public Imf::IStream {
- public:
-  explicit ScratchIn(const ScratchBytes& b) : Imf::IStream("level 1 scratch"), b_(b) {}
-  bool read(char c[], int n) override {
-    b_.read(pos_, c, std::size_t(n));
-    pos_ += std::uint64_t(n);
-    return pos_ < b_.size();
-  }
-  std::uint64_t tellg() override { return pos_; }
-  void seekg(std::uint64_t pos) override { pos_ = pos; }
-
- private:
-  const ScratchBytes& b_;
-  std::uint64_t pos_ = 0;
-};
-
-// Level 1 while level 0 is written, as its rows are made: a scanline OpenEXR file in memory,
-// RLE (lossless, so read back it is the level as made). On a 16K panorama's level 1 (257 MiB as
-// half) it saved 80 MiB of the peak for 0.2 s of CPU; ZIP at zlib's fastest level saved 120 MiB
-// for about 1 s (of the 10 s an 8K conversion takes), so RLE. The exact texels are filled in
-// afterwards (finishInto).
-class Level1Scratch {
- public:
-  Level1Scratch(const Layout& level, bool half) : layout_(level), half_(half), out_(bytes_) {
-    Imf::Header h(level.width(), level.height());
-    h.compression() = Imf::RLE_COMPRESSION;
-    for (const char* c : {"R", "G", "B"}) h.channels().insert(c, Imf::Channel(type()));
-    file_.emplace(out_, h, Imf::globalThreadCount());
-  }
-  // Rows y0 .. y0 + rows - 1 (Imath::half or float, as stored), the next ones of the level.
+  // Rows y0 .. y0 + rows - 1, the next ones of the level (as NextLevelStream hands them over).
   void add(int y0, int rows, const void* texels) {
-    const std::size_t xs = 3 * (half_ ? sizeof(Imath::half) : sizeof(float));
-    file_->setFrameBuffer(frameBuffer(static_cast<const char*>(texels), y0, rows, xs));
-    file_->writePixels(rows);
-  }
-  // The level as float (the scratch released).
-  EnvMap read() {
-    file_.reset();
-    EnvMap level = allocateEnvMap(layout_, Fill::None);  // every texel read below
-    {
-      ScratchIn in(bytes_);
-      Imf::InputFile f(in, Imf::globalThreadCount());
-      Imf::FrameBuffer fb;
-      const char* names[3] = {"R", "G", "B"};
-      char* p = reinterpret_cast<char*>(level.rgb.data());
-      for (int c = 0; c < 3; ++c)
-        fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, p + c * sizeof(float), Imath::V2i(0, 0),
-                                             level.width(), level.height(), 3 * sizeof(float),
-                                             3 * sizeof(float) * std::size_t(level.width())));
-      f.setFrameBuffer(fb);
-      f.readPixels(0, level.height() - 1);
+    const std::size_t n = std::size_t(rows) * std::size_t(layout_.width()) * 3;
+    if (whole()) {
+      float* o = whole_.texel(0, y0);
+      if (!half_) {
+        std::memcpy(o, texels, n * sizeof(float));
+        return;
+      }
+      const auto* h = static_cast<const Imath::half*>(texels);
+      for (std::size_t k = 0; k < n; ++k) o[k] = float(h[k]);
+      return;
     }
-    bytes_ = {};
-    return level;
+    const char* p = static_cast<const char*>(texels);
+    std::size_t left = n * valueBytes();
+    auto at = off_t(std::int64_t(y0) * rowBytes());
+    while (left > 0) {
+      const ssize_t k = ::pwrite(fd_, p, left, at);
+      if (k <= 0)
+        throw std::runtime_error("cannot write its scratch file: " +
+                                 std::string(k < 0 ? std::strerror(errno) : "nothing written"));
+      p += k, left -= std::size_t(k), at += k;
+    }
+  }
+
+  // The level whole (only when whole()).
+  EnvMap& level() { return whole_; }
+
+  // Rows y0 .. y0 + rows - 1 as float into rgb; halves: scratch.
+  void read(int y0, int rows, float* rgb, std::vector<Imath::half>& halves) const {
+    const std::size_t n = std::size_t(rows) * std::size_t(layout_.width()) * 3;
+    if (half_) halves.resize(n);
+    char* p = half_ ? reinterpret_cast<char*>(halves.data()) : reinterpret_cast<char*>(rgb);
+    std::size_t left = n * valueBytes();
+    auto at = off_t(std::int64_t(y0) * rowBytes());
+    while (left > 0) {
+      const ssize_t k = ::pread(fd_, p, left, at);
+      if (k <= 0)
+        throw std::runtime_error("cannot read its scratch file back: " +
+                                 std::string(k < 0 ? std::strerror(errno) : "it ended early"));
+      p += k, left -= std::size_t(k), at += k;
+    }
+    if (!half_) return;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, std::size_t(1) << 16),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k != r.end(); ++k)
+                          rgb[k] = float(halves[k]);
+                      });
   }
 
  private:
-  Imf::PixelType type() const { return half_ ? Imf::HALF : Imf::FLOAT; }
-  Imf::FrameBuffer frameBuffer(const char* p, int y0, int rows, std::size_t xs) const {
-    Imf::FrameBuffer fb;
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c)
-      fb.insert(names[c],
-                Imf::Slice::Make(type(), p + c * (xs / 3), Imath::V2i(0, y0), layout_.width(), rows,
-                                 xs, xs * std::size_t(layout_.width())));
-    return fb;
+  std::size_t valueBytes() const { return half_ ? sizeof(Imath::half) : sizeof(float); }
+  std::int64_t rowBytes() const {
+    return std::int64_t(layout_.width()) * 3 * std::int64_t(valueBytes());
   }
 
   Layout layout_;
   bool half_;
-  ScratchBytes bytes_;
-  ScratchOut out_;
-  std::optional<Imf::OutputFile> file_;
+  EnvMap whole_;
+  int fd_ = -1;
 };
+
+// A level on its way: its rows as its stream (from the finer level) makes them.
+struct Pending {
+  std::unique_ptr<LevelRows> rows;
+  std::unique_ptr<NextLevelStream> stream;
+};
+
+// The stream of `finer` into the next level, its rows kept in LevelRows.
+Pending pendingAfter(const Layout& finer, const Layout& coarser, bool half, std::int64_t bandBytes,
+                     const std::string& besides) {
+  Pending p;
+  p.rows = std::make_unique<LevelRows>(coarser, half, heldWhole(coarser, bandBytes), besides);
+  LevelRows* rows = p.rows.get();
+  p.stream = std::make_unique<NextLevelStream>(
+      finer, half, [rows](int y0, int n, const void* texels) { rows->add(y0, n, texels); });
+  return p;
+}
 
 }  // namespace
 
@@ -182,10 +218,12 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
                    ", not " + std::to_string(layout.guard()));
   initExrThreads();
   const std::vector<Imf::Header> headers = levelHeaders(layout, meta, tileSize);
+  const std::vector<Layout> levels = levelLayouts(layout);
   const int n = int(headers.size());
   double total = 0;
-  for (const Layout& l : levelLayouts(layout)) total += double(l.texelCount());
+  for (const Layout& l : levels) total += double(l.texelCount());
   const int w = layout.width(), h = layout.height(), band = mapBandRows(layout, bandRows, tileSize);
+  const std::int64_t bandBytes = std::int64_t(band) * w * kFloatTexel;
   const int bands = (h + band - 1) / band;
   const bool half = meta.pixelType == PixelType::Half;
   writeFileAtomically(path, [&](const std::string& tmp) {
@@ -196,27 +234,27 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
     } catch (const std::exception& e) {
       throw MapError(path + ": cannot write: " + what(e));
     }
-    // Level 1's rows go to a compressed scratch as they are made, not held.
-    std::optional<Level1Scratch> scratch;
-    std::optional<NextLevelStream> next;
+    // Level 1's rows go to its scratch as they are made.
+    Pending next;
     if (n > 1) {
-      scratch.emplace(levelLayouts(layout)[1], half);
-      next.emplace(layout, half,
-                   [&](int y0, int rows, const void* texels) { scratch->add(y0, rows, texels); });
+      try {
+        next = pendingAfter(layout, levels[1], half, bandBytes, tmp);
+      } catch (const std::exception& e) {
+        throw MapError(path + ": cannot write: " + what(e));
+      }
     }
-    // Two bands: the next one is filled (and rounded) on another thread while this one's level
-    // 1 rows are made and its tiles compressed. Every value is filled before it is read.
-    TexelBuffer buffers[2];
-    for (TexelBuffer& b : buffers) resizeZeroed(b, std::size_t(band) * w * 3, Fill::None);
-    auto produce = [&](int b) {
-      const int y0 = b * band, rows = std::min(band, h - y0);
-      float* rgb = buffers[b % 2].data();
-      fill(y0, rows, rgb);
-      if (half) roundToHalf(rgb, std::size_t(rows) * w * 3);
-    };
-    std::future<EnvMap> level1;
     std::vector<Imath::half> halves;
     {
+      // Two bands: the next one is filled (and rounded) on another thread while this one's
+      // level 1 rows are made and its tiles compressed. Every value is filled before it is read.
+      TexelBuffer buffers[2];
+      for (TexelBuffer& b : buffers) resizeZeroed(b, std::size_t(band) * w * 3, Fill::None);
+      auto produce = [&](int b) {
+        const int y0 = b * band, rows = std::min(band, h - y0);
+        float* rgb = buffers[b % 2].data();
+        fill(y0, rows, rgb);
+        if (half) roundToHalf(rgb, std::size_t(rows) * w * 3);
+      };
       Imf::TiledOutputPart part(*file, 0);
       std::future<void> ahead = std::async(std::launch::async, produce, 0);
       for (int b = 0; b < bands; ++b) {
@@ -225,32 +263,57 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
         const int y0 = b * band, rows = std::min(band, h - y0);
         const float* rgb = buffers[b % 2].data();
         try {
-          if (next) next->addRows(y0, rows, rgb);
-          // Level 1 is finished while the last band's tiles are compressed.
-          if (next && b + 1 == bands)
-            level1 = std::async(std::launch::async, [&] {
-              EnvMap l = scratch->read();
-              next->finishInto(l);
-              l.meta = meta;
-              return l;
-            });
+          // Level 1's rows are made while this band's tiles are compressed.
+          std::future<void> coarser;
+          if (next.stream)
+            coarser = std::async(std::launch::async, [&] { next.stream->addRows(y0, rows, rgb); });
           writeTileRows(part, rgb, y0, rows, w, half, halves);
+          if (coarser.valid()) coarser.get();
         } catch (const std::exception& e) {
           throw MapError(path + ": cannot write: " + what(e));
         }
         if (progress) progress(std::min(1.0, double(y0 + rows) * w / total));
       }
     }
-    for (TexelBuffer& b : buffers) b = {};
-    if (level1.valid()) {
-      try {
-        EnvMap l1 = level1.get();
-        next.reset();
-        scratch.reset();
-        writeCoarserLevels(*file, std::move(l1), 1, progress, double(layout.texelCount()), total);
-      } catch (const std::exception& e) {
-        throw MapError(path + ": cannot write: " + what(e));
+    // Each coarser level read back band by band from its scratch, its exact texels filled in,
+    // written and streamed into the next one's scratch, until one is held whole.
+    double done = double(layout.texelCount());
+    try {
+      for (int k = 1; k < n; ++k) {
+        const Layout& l = levels[std::size_t(k)];
+        if (next.rows->whole()) {
+          EnvMap& whole = next.rows->level();
+          next.stream->finishInto(whole);
+          whole.meta = meta;
+          next.stream.reset();
+          writeCoarserLevels(*file, std::move(whole), k, progress, done, total);
+          break;
+        }
+        next.stream->finishExact();
+        Pending after;
+        if (k + 1 < n) after = pendingAfter(l, levels[std::size_t(k + 1)], half, bandBytes, tmp);
+        const int lw = l.width(), lh = l.height(), rows = levelBandRows(l, bandBytes, tileSize);
+        TexelBuffer rgb;
+        resizeZeroed(rgb, std::size_t(rows) * lw * 3, Fill::None);  // each band is read whole
+        std::vector<Imath::half> read;
+        Imf::TiledOutputPart part(*file, k);
+        for (int y0 = 0; y0 < lh; y0 += rows) {
+          const int m = std::min(rows, lh - y0);
+          next.rows->read(y0, m, rgb.data(), read);
+          next.stream->finishRows(y0, m, rgb.data());
+          std::future<void> coarser;
+          if (after.stream)
+            coarser =
+                std::async(std::launch::async, [&] { after.stream->addRows(y0, m, rgb.data()); });
+          writeTileRows(part, rgb.data(), y0, m, lw, half, halves);
+          if (coarser.valid()) coarser.get();
+          done += double(m) * lw;
+          if (progress) progress(std::min(1.0, done / total));
+        }
+        next = std::move(after);
       }
+    } catch (const std::exception& e) {
+      throw MapError(path + ": cannot write: " + what(e));
     }
     file.reset();
     checkWritten(path, tmp, n, tileSize);

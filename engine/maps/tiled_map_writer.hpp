@@ -1,11 +1,12 @@
 // A tiled map file (engine/maps/tiled_map.hpp, docs/map-format.md) written from level 0 handed
 // over in bands of rows, for maps whose level 0 does not fit in memory (a 32768-wide panorama's
 // is 7.7 GiB as float). Each band's tiles are compressed and written as it arrives, and level 1
-// is computed from the bands as they pass (NextLevelStream); the coarser levels follow at the
-// end. Two threads of work overlap: the next band is filled while this one's level 1 rows are
-// made and its tiles compressed (on OpenEXR's threads), and each coarser level is made while
-// the one before is compressed. The file is byte for byte the one writeMap writes of the same
-// map.
+// is computed from the bands as they pass (NextLevelStream) into a scratch file. Then each
+// coarser level is read back from its scratch band by band, its exact texels filled in,
+// written, and streamed into the next level's scratch in turn, until a level is small enough
+// to hold whole. Work overlaps: the next band is filled while this one's next-level rows are
+// made and its tiles compressed (on OpenEXR's threads). The file is byte for byte the one
+// writeMap writes of the same map.
 #pragma once
 
 #include "engine/maps/env_map.hpp"
@@ -33,18 +34,20 @@ int mapBandRows(const Layout& layout, int bandRows, int tileSize);
 int bandRowsFor(const Layout& layout, std::int64_t budget);
 
 // What writeMapInBands holds at most, in bytes, for bands of bandRows (mapBandRows) rows: two
-// bands, level 1 whole and the tiles of a row being written, all as float.
+// bands of level 0 as float, a row of tiles as half and OpenEXR's tile buffers, and the
+// streams' exact texels (NextLevelStream::bytesHeld); later a band of a coarser level as it is
+// read back; a coarser level no larger than a band whole, with the next one. The levels'
+// scratch files are not memory (the page cache holds them).
 std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize);
 
 // Writes the map of `layout` (guard kRenderGuard; MapError otherwise) and meta (meta.pixelType
 // picks half or float, as writeMap) atomically to path, asking fill for level 0 band by band
 // from row 0 (mapBandRows rows a band, the last one shorter), from one thread other than the
-// caller's at a time, each call after the previous one returned. Memory: two bands of level 0,
-// level 1 RLE-compressed in memory as its rows are made (then, after the last band, whole as
-// float: a quarter of level 0), plus the texels of level 1's guard ring and clover's diagonals,
-// which are taken through the mapping from anywhere in level 0. Reports the
-// fraction written from the calling thread (after each band, then each row of tiles of the
-// coarser levels). tileSize: as writeMap.
+// caller's at a time, each call after the previous one returned. Memory: mapBandBytes. The
+// coarser levels wait in scratch files beside path's temporary file (unlinked when made, so
+// none is left behind), as half or float as stored, a quarter of level 0's size in all. Reports
+// the fraction written from the calling thread (after each band, then each band or row of
+// tiles of the coarser levels). tileSize: as writeMap.
 void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::string& path,
                      const MapBandFn& fill, int bandRows, const ProgressFn& progress = {},
                      int tileSize = kDefaultTileSize);
