@@ -87,24 +87,25 @@ occ::cli::Register reg{
     {"convert", "Convert an equirectangular panorama or an OCC map into an OCC map of any layout",
      [](CLI::App& app) {
        auto o = std::make_shared<Options>();
-       app.add_option("IN", o->in,
-                      "Input: an equirectangular image (EXR, HDR, TIFF, PNG, JPEG, ...; 8-bit "
-                      "is linearised from sRGB) or an OCC map of any layout (with --cube: OUT only)");
+       app.add_option(
+           "IN", o->in,
+           "Input: an equirectangular image (EXR, HDR, TIFF, PNG, JPEG, ...; 8-bit "
+           "is linearised from sRGB) or an OCC map of any layout (with --cube: OUT only)");
        app.add_option("OUT", o->out, "Output OCC map (OpenEXR, .exr)");
        app.add_option("--layout", o->layout,
                       "Output layout: cross, clover, octahedral, cross-ea, latlong, cube")
            ->capture_default_str();
        auto* d = app.add_option("--delta", o->delta,
                                 "Angular texel size at the equator, radians (default: the "
-                                "source's own over sqrt 2, twice its texels; the source's own where "
-                                "that map does not fit --memory)")
+                                "source's own over sqrt 2, twice its texels)")
                      ->check(CLI::Range(1e-5, 0.5));
        app.add_option("--filter", o->filter,
                       "Resampling filter: catmull-rom (clamped cubic taps, sharp where texels are "
                       "small, no ringing) or box (bilinear taps over each texel's footprint)")
            ->check(CLI::IsMember({"box", "catmull-rom"}))
            ->capture_default_str();
-       app.add_option("--width", o->width, "Texels around the equator: delta = 2 pi / N, for every layout")
+       app.add_option("--width", o->width,
+                      "Texels around the equator: delta = 2 pi / N, for every layout")
            ->check(CLI::Range(4, 1000000))
            ->excludes(d);
        app.add_option("--tile", o->tile, "Tile side in texels: 16, 32, ..., 4096")
@@ -140,7 +141,8 @@ occ::cli::Register reg{
                       "The input is a partial equirectangular panorama this many degrees wide, "
                       "centred on forward")
            ->check(CLI::Range(0.01, 360.0));
-       app.add_option("--vfov", o->vfov, "... and this many degrees high")->check(CLI::Range(0.01, 180.0));
+       app.add_option("--vfov", o->vfov, "... and this many degrees high")
+           ->check(CLI::Range(0.01, 180.0));
        app.add_option("--cube", o->cube,
                       "The input is a cube: six square face images FRONT RIGHT BACK LEFT UP DOWN, "
                       "each as seen facing that way (Pannellum's cubeMap order; up has the back "
@@ -156,14 +158,15 @@ occ::cli::Register reg{
            return;
          }
          if (o->in.empty()) throw CLI::RequiredError("OUT");
-         if (!o->out.empty()) throw CLI::ValidationError("--cube", "takes the six faces; give OUT alone");
+         if (!o->out.empty())
+           throw CLI::ValidationError("--cube", "takes the six faces; give OUT alone");
          o->out = o->in;
          o->in = o->cube[0];
        });
        auto* memory = app.add_option("--memory", o->memoryMiB,
                                      "Memory budget, MiB: the output is written in bands within "
-                                     "it (two bands and the map's level 1, as float); the input is "
-                                     "read whole as float and may take twice the budget")
+                                     "it (its coarser levels wait in scratch files beside it); the "
+                                     "input is read whole as float and may take twice the budget")
                           ->check(CLI::Range(1.0, 1048576.0))
                           ->capture_default_str();
        app.add_option("--max-memory", o->maxMemoryGiB,
@@ -183,14 +186,18 @@ int run(const Options& o) {
   using occ::cli::Failure;
   for (const auto& f : o.cube) {
     occ::cli::requireReadableFile(f);
-    if (occ::samePath(f, o.out)) throw Failure(o.out + ": output path is an input face; refusing to overwrite it");
+    if (occ::samePath(f, o.out))
+      throw Failure(o.out + ": output path is an input face; refusing to overwrite it");
   }
   occ::cli::requireReadableFile(o.in);
-  if (occ::samePath(o.in, o.out)) throw Failure(o.out + ": output path is the input file; refusing to overwrite it");
+  if (occ::samePath(o.in, o.out))
+    throw Failure(o.out + ": output path is the input file; refusing to overwrite it");
   if (occ::lowerExtension(o.out) != ".exr")
     throw Failure(o.out + ": an OCC map is an OpenEXR file; give the output a .exr name");
   const auto kind = occ::parseLayoutKind(o.layout);
-  if (!kind) throw Failure("unknown layout '" + o.layout + "' (cross, clover, octahedral, cross-ea, latlong, cube)");
+  if (!kind)
+    throw Failure("unknown layout '" + o.layout +
+                  "' (cross, clover, octahedral, cross-ea, latlong, cube)");
   const auto budget = o.maxMemoryGiB > 0
                           ? std::int64_t(o.maxMemoryGiB * double(std::int64_t(1) << 30))
                           : std::int64_t(o.memoryMiB * double(1 << 20));
@@ -218,8 +225,9 @@ int run(const Options& o) {
   {
     const occ::cli::QuietStderr quiet;  // libpng & co. would add their own lines to our one
     src = o.cube.empty() ? occ::loadPanoramaOrMap(o.in, popt, bar.stage(0.0, 0.35))
-                         : occ::loadCubeFaces({o.cube[0], o.cube[1], o.cube[2], o.cube[3], o.cube[4], o.cube[5]},
-                                              2 * budget, bar.stage(0.0, 0.35));
+                         : occ::loadCubeFaces(
+                               {o.cube[0], o.cube[1], o.cube[2], o.cube[3], o.cube[4], o.cube[5]},
+                               2 * budget, bar.stage(0.0, 0.35));
   }
   const double readSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
   for (const std::string& w : pose.warnings) say("%s: %s\n", o.in.c_str(), w.c_str());
@@ -234,8 +242,9 @@ int run(const Options& o) {
         o.in.c_str(), (long long)counts.nan, (long long)counts.inf, (long long)counts.negative,
         o.negatives == "clamp" ? "clamped to 0" : "kept");
 
-  const bool chosenDelta = o.width > 0 || o.delta > 0;
-  const double delta = o.width > 0 ? occ::kTwoPi / o.width : o.delta > 0 ? o.delta : occ::defaultDelta(src);
+  const double delta = o.width > 0   ? occ::kTwoPi / o.width
+                       : o.delta > 0 ? o.delta
+                                     : occ::defaultDelta(src);
   const auto layoutAt = [&](double d) {
     try {
       // The guard band every level of a map file has (also latlong's: the file is not 2:1).
@@ -244,33 +253,15 @@ int run(const Options& o) {
       throw Failure(std::string("delta ") + std::to_string(d) + ": " + e.what());
     }
   };
-  occ::Layout dst = layoutAt(delta);
   // The output is written in bands (writeMapInBands): what it holds must fit the budget.
-  const auto bandBytes = [&](const occ::Layout& l) {
-    return occ::mapBandBytes(l, occ::bandRowsFor(l, budget), o.tile);
-  };
-  std::int64_t outBytes = bandBytes(dst);
-  if (outBytes > budget && !chosenDelta) {
-    // The default's twice the texels do not fit (a source of about 16K and more at the default
-    // budget, whose level 1 is held whole as float): the source's own delta, said on stderr.
-    const occ::Layout own = layoutAt(src.layout.delta());
-    if (const std::int64_t ownBytes = bandBytes(own); ownBytes <= budget) {
-      std::fprintf(stderr,
-                   "occ convert: at the default delta (the source's / sqrt 2) the %d x %d map "
-                   "needs %s MiB, more than the budget of %lld MiB: converting at the source's "
-                   "delta (%d x %d); --memory %lld keeps the default\n",
-                   dst.width(), dst.height(),
-                   occ::formatFixed(double(outBytes) / double(1 << 20), 2).c_str(),
-                   (long long)(budget >> 20), own.width(), own.height(),
-                   (long long)((outBytes + (1 << 20) - 1) >> 20));
-      dst = own, outBytes = ownBytes;
-    }
-  }
+  const occ::Layout dst = layoutAt(delta);
   const int bandRows = occ::bandRowsFor(dst, budget);
-  if (outBytes > budget)
+  if (const std::int64_t outBytes = occ::mapBandBytes(dst, bandRows, o.tile); outBytes > budget)
     throw Failure(o.out + ": writing a " + std::to_string(dst.width()) + " x " +
                   std::to_string(dst.height()) + " map needs " +
-                  occ::formatFixed(double(outBytes) / double(1 << 20), 2) + " MiB (two bands and level 1 as float), more than the budget of " +
+                  occ::formatFixed(double(outBytes) / double(1 << 20), 2) +
+                  " MiB (its bands, a row of tiles and the levels' exact texels), more than the "
+                  "budget of " +
                   std::to_string(budget >> 20) + " MiB (--memory)");
 
   // The pixel type is chosen before any texel is written, from the input: every filter's
@@ -297,7 +288,8 @@ int run(const Options& o) {
   }
   say("pixel type %s\n", why.c_str());
 
-  const std::string inName = o.cube.empty() ? std::filesystem::path(o.in).filename().string() : src.meta.source;
+  const std::string inName =
+      o.cube.empty() ? std::filesystem::path(o.in).filename().string() : src.meta.source;
   meta.source = src.meta.source.empty() || src.meta.source == inName
                     ? inName
                     : inName + " (from " + src.meta.source + ")";
@@ -330,15 +322,17 @@ int run(const Options& o) {
       o.out.c_str(), std::string(dst.name()).c_str(), dst.width(), dst.height(), dst.delta(),
       dst.guard(), levels, levels == 1 ? "" : "s", o.tile, o.tile);
   if (o.timing)
-    std::printf("resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s (prepare %.3f s, "
-                "resample %.3f s: %.1f Mtexels/s)\n",
-                double(dst.texelCount()) * 1e-6, seconds, double(dst.texelCount()) * 1e-6 / seconds,
-                timing.prepare, timing.resample,
-                double(dst.texelCount()) * 1e-6 / std::max(timing.resample, 1e-9));
+    std::printf(
+        "resampled %.1f Mtexels in %.3f s: %.1f Mtexels/s (prepare %.3f s, "
+        "resample %.3f s: %.1f Mtexels/s)\n",
+        double(dst.texelCount()) * 1e-6, seconds, double(dst.texelCount()) * 1e-6 / seconds,
+        timing.prepare, timing.resample,
+        double(dst.texelCount()) * 1e-6 / std::max(timing.resample, 1e-9));
   if (o.timing)
-    std::printf("read the input in %.3f s; resampled and wrote the map (bands, levels and tiles) "
-                "in %.3f s\n",
-                readSeconds, writeSeconds);
+    std::printf(
+        "read the input in %.3f s; resampled and wrote the map (bands, levels and tiles) "
+        "in %.3f s\n",
+        readSeconds, writeSeconds);
   if (o.check) {
     // The map as written (rounded to half where it is half): its finest level that fits.
     const auto source = occ::openTileSource(o.out);

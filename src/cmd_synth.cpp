@@ -12,8 +12,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -54,9 +54,9 @@ occ::cli::Register reg{
                                                   "' (cross, clover, octahedral, cross-ea, "
                                                   "latlong, cube)";
            });
-       auto* delta = app.add_option("--delta", a->delta,
-                                    "Angular texel size at the equator, radians")
-                         ->check(CLI::Range(1e-4, 0.5));
+       auto* delta =
+           app.add_option("--delta", a->delta, "Angular texel size at the equator, radians")
+               ->check(CLI::Range(1e-4, 0.5));
        app.add_option("--width", a->width,
                       "Texels around the equator: delta = 2 pi / N (default " +
                           std::to_string(kDefaultWidth) + ")")
@@ -85,8 +85,8 @@ occ::cli::Register reg{
            ->capture_default_str();
        app.add_option("--memory", a->memoryMiB,
                       "Memory budget, MiB: a map that fits is rendered whole (float RGB), a "
-                      "larger one in bands straight into its file (two bands and its level 1 "
-                      "must fit, as float)")
+                      "larger one in bands straight into its file (its bands must fit; its "
+                      "coarser levels wait in scratch files beside it)")
            ->check(CLI::Range(1.0, 1048576.0))
            ->capture_default_str();
        app.add_option("--threads", a->threads, "Render threads (0 = all cores)")
@@ -114,8 +114,8 @@ int run(const Args& a) {
   } catch (const occ::SceneError& e) {
     for (const auto& p : e.problems()) std::cerr << p << "\n";
     const std::size_t n = e.problems().size();
-    throw occ::cli::Failure(a.scene + ": " + std::to_string(n) + (n == 1 ? " problem" : " problems") +
-                            " in the scene file");
+    throw occ::cli::Failure(a.scene + ": " + std::to_string(n) +
+                            (n == 1 ? " problem" : " problems") + " in the scene file");
   }
 
   if (a.list) {
@@ -132,7 +132,8 @@ int run(const Args& a) {
     std::vector<std::string> names;
     for (const auto& arg : a.viewpoints) {  // NAME,NAME,...
       std::size_t start = 0;
-      for (std::size_t comma; (comma = arg.find(',', start)) != std::string::npos; start = comma + 1)
+      for (std::size_t comma; (comma = arg.find(',', start)) != std::string::npos;
+           start = comma + 1)
         names.push_back(arg.substr(start, comma - start));
       names.push_back(arg.substr(start));
     }
@@ -158,13 +159,16 @@ int run(const Args& a) {
   const std::int64_t budget = std::int64_t(a.memoryMiB * double(1 << 20));
   const bool whole = layout.texelCount() * 12 <= budget;
   const int bandRows = occ::bandRowsFor(layout, budget);
-  const std::int64_t need = whole ? layout.texelCount() * 12 : occ::mapBandBytes(layout, bandRows, a.tile);
+  const std::int64_t need =
+      whole ? layout.texelCount() * 12 : occ::mapBandBytes(layout, bandRows, a.tile);
   if (need > budget)
-    throw occ::cli::Failure(a.scene + ": writing a " + std::to_string(layout.width()) + " x " +
-                            std::to_string(layout.height()) + " map needs " +
-                            occ::formatFixed(double(need) / double(1 << 20), 2) +
-                            " MiB (two bands and level 1 as float), more than the budget of " +
-                            std::to_string(budget >> 20) + " MiB (--memory)");
+    throw occ::cli::Failure(
+        a.scene + ": writing a " + std::to_string(layout.width()) + " x " +
+        std::to_string(layout.height()) + " map needs " +
+        occ::formatFixed(double(need) / double(1 << 20), 2) +
+        " MiB (its bands, a row of tiles and the levels' exact texels), more than "
+        "the budget of " +
+        std::to_string(budget >> 20) + " MiB (--memory)");
   const double bound = occ::radianceBound(scene);
 
   std::error_code ec;
@@ -222,10 +226,11 @@ int run(const Args& a) {
                 isFloat ? "float" : "half");
   }
   const double cpuSeconds = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  std::printf("total: %.1f Mrays in %.2f s = %.2f Mrays/s (%.2f s of CPU, %.2f Mrays per CPU second, "
-              "writing included)\n",
-              totalRays / 1e6, totalSeconds, totalRays / 1e6 / totalSeconds, cpuSeconds,
-              totalRays / 1e6 / cpuSeconds);
+  std::printf(
+      "total: %.1f Mrays in %.2f s = %.2f Mrays/s (%.2f s of CPU, %.2f Mrays per CPU second, "
+      "writing included)\n",
+      totalRays / 1e6, totalSeconds, totalRays / 1e6 / totalSeconds, cpuSeconds,
+      totalRays / 1e6 / cpuSeconds);
   return 0;
 }
 

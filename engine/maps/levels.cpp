@@ -224,7 +224,7 @@ struct NextLevelStream::Impl {
       for (const int i : columns[std::size_t(j)]) exact.push_back({i, j});
     columns = {};
     taps.resize(count * 4);
-    needs.resize(count * 16);
+    needs.resize(count * 8);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t e = r.begin(); e != r.end(); ++e)
@@ -232,12 +232,9 @@ struct NextLevelStream::Impl {
                             const Vec2d p = plan.exactTapAt(exact[e][0], exact[e][1], q);
                             const Tap t = tapAt(fw, fh, p.x, p.y);
                             const std::size_t k = e * 4 + std::size_t(q);
-                            const auto slot = std::uint32_t(k * 4);
                             taps[k] = t;
-                            needs[k * 4] = {t.j, t.i, slot};
-                            needs[k * 4 + 1] = {t.j, t.i1, slot + 1};
-                            needs[k * 4 + 2] = {t.j1, t.i, slot + 2};
-                            needs[k * 4 + 3] = {t.j1, t.i1, slot + 3};
+                            needs[k * 2] = {t.j, std::uint32_t(k * 2)};
+                            needs[k * 2 + 1] = {t.j1, std::uint32_t(k * 2 + 1)};
                           }
                       });
     // Any order of equal rows: each need writes its own slot.
@@ -246,10 +243,11 @@ struct NextLevelStream::Impl {
     values.resize(exact.size() * 4 * 4 * 3);
   }
 
-  // A finer texel an exact tap reads: row y, column x, into values[slot * 3].
+  // A finer row an exact tap reads: tap pair / 2's row y (its upper row, texels (i, y) and
+  // (i1, y), when pair is even; else its lower one), into values[pair * 6].
   struct Need {
-    int y, x;
-    std::uint32_t slot;
+    int y;
+    std::uint32_t pair;
   };
   Plan plan;
   bool storeHalf;
@@ -287,10 +285,13 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t k = r.begin(); k != r.end(); ++k) {
                         const Impl::Need& e = s.needs[k];
-                        const float* t =
-                            rgb + std::size_t(e.y - firstRow) * fw3 + std::size_t(e.x) * 3;
-                        float* o = s.values.data() + std::size_t(e.slot) * 3;
-                        o[0] = t[0], o[1] = t[1], o[2] = t[2];
+                        const Tap& tap = s.taps[e.pair / 2];
+                        const float* row = rgb + std::size_t(e.y - firstRow) * fw3;
+                        const float* a = row + std::size_t(tap.i) * 3;
+                        const float* b = row + std::size_t(tap.i1) * 3;
+                        float* o = s.values.data() + std::size_t(e.pair) * 6;
+                        o[0] = a[0], o[1] = a[1], o[2] = a[2];
+                        o[3] = b[0], o[4] = b[1], o[5] = b[2];
                       }
                     });
   s.nextNeed = n;
@@ -422,11 +423,11 @@ std::int64_t NextLevelStream::bytesHeld(const Layout& finer, bool storeHalf, int
   std::int64_t rows = 0, columns = 0;
   for (const Axis::Taps& t : plan.ay.taps) rows += t.n == 0;
   for (const Axis::Taps& t : plan.ax.taps) columns += t.n == 0;
-  // Clover's diagonals: |b| within 3 texels of |a| is two runs of at most 7 texels a row in
-  // each square and diagonal sign, 16 with room.
-  const std::int64_t exact = rows * cw + columns * ch + (plan.clover ? 16 * ch * plan.pc.nx : 0);
+  // Clover's diagonals: |a| within 3 texels of |b| is two open runs 6 texels long a row in
+  // each square (a near |b| and near -|b|): at most 12 texels.
+  const std::int64_t exact = rows * cw + columns * ch + (plan.clover ? 12 * ch * plan.pc.nx : 0);
   const std::int64_t perExact =
-      std::int64_t(sizeof(std::array<int, 2>) + 4 * sizeof(Tap) + 16 * sizeof(Impl::Need) +
+      std::int64_t(sizeof(std::array<int, 2>) + 4 * sizeof(Tap) + 8 * sizeof(Impl::Need) +
                    16 * 3 * sizeof(float) + 3 * sizeof(float) + sizeof(int));
   const std::int64_t fw3 = std::int64_t(finer.width()) * 3, cw3 = cw * 3;
   const std::int64_t threads = tbb::this_task_arena::max_concurrency();

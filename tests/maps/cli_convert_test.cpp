@@ -1,9 +1,11 @@
 // `occ convert` and `occ info` end to end: bad inputs (one line naming the file, exit 1, no
 // output file), image formats, partial panoramas, quiet when stderr is not a terminal, tiled
 // maps and their bad files, a 4096-wide panorama.
+#include "engine/diag/format.hpp"
 #include "engine/maps/convert.hpp"
 #include "engine/maps/levels.hpp"
 #include "engine/maps/tiled_map.hpp"
+#include "engine/maps/tiled_map_writer.hpp"
 #include "tests/maps/maps_test_util.hpp"
 #include "tests/occ_command.hpp"
 
@@ -189,26 +191,35 @@ TEST(CliConvert, MemoryBudget) {
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --memory 2"), in, out,
                 "more than the budget of 4 MiB");
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --max-memory 0.001"), in, out, "budget");
-  // The input fits twice 3 MiB; the 1032 x 668 output's (at the source's own delta, --width 1024)
-  // level 1 (2.02 MiB), two bands of 64 rows and a row of tiles (2.27 MiB) do not, nor 4 MiB.
+  // The input fits twice 4 MiB; the 1032 x 668 output (at the source's own delta, --width
+  // 1024) does not: what the band writer holds (mapBandBytes: two bands of 64 rows, a row of
+  // tiles, the exact texels of the levels' streams) is more.
+  const Layout own = Layout::fromWidth(LayoutKind::Cross, 1024, kRenderGuard);
+  const std::int64_t need = mapBandBytes(own, bandRowsFor(own, 4 << 20), kDefaultTileSize);
+  ASSERT_GT(need, 4 << 20);
   expectFailure(occ("convert " + q(in) + " " + q(out) + " --width 1024 --memory 4"), out, out,
-                "needs 4.30 MiB (two bands and level 1 as float), more than the budget of 4 MiB");
-  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --width 1024 --memory 5");
+                "needs " + formatFixed(double(need) / double(1 << 20), 2) +
+                    " MiB (its bands, a row of tiles and the levels' exact texels), more than "
+                    "the budget of 4 MiB");
+  const std::string enough = std::to_string((need >> 20) + 2);
+  const CmdResult ok = occ("convert " + q(in) + " " + q(out) + " --width 1024 --memory " + enough);
   EXPECT_EQ(ok.status, 0) << ok.err;
-  EXPECT_EQ(occ("info " + q(out) + " --memory 4").status, 0);
-  // Without --width or --delta, a map whose default twice the texels do not fit is made at the
-  // source's own delta, and stderr says so; with room, the default holds.
-  const CmdResult own = occ("convert " + q(in) + " " + q(out) + " --memory 5");
-  ASSERT_EQ(own.status, 0) << own.err;
-  EXPECT_NE(own.err.find("more than the budget of 5 MiB: converting at the source's delta "
-                         "(1032 x 668); --memory "),
-            std::string::npos)
-      << own.err;
   EXPECT_EQ(readMapHeader(out).layout.width(), 1032);
+  EXPECT_EQ(occ("info " + q(out) + " --memory 4").status, 0);
+  // The default delta (twice the source's texels) is kept at any budget the writer fits in:
+  // no other delta is chosen for it, and a budget below what it needs names that.
+  EnvMap pano;
+  pano.layout = Layout::fromWidth(LayoutKind::LatLong, 1024, 0);
+  const Layout twice = Layout::fromDelta(LayoutKind::Cross, defaultDelta(pano), kRenderGuard);
   const CmdResult roomy = occ("convert " + q(in) + " " + q(out) + " --memory 64");
   ASSERT_EQ(roomy.status, 0) << roomy.err;
-  EXPECT_EQ(roomy.err.find("converting at the source's delta"), std::string::npos) << roomy.err;
-  EXPECT_GT(readMapHeader(out).layout.width(), 1400);
+  EXPECT_EQ(roomy.err, "");
+  EXPECT_GT(twice.width(), 1400);
+  EXPECT_EQ(readMapHeader(out).layout.width(), twice.width());
+  const CmdResult tight = occ("convert " + q(in) + " " + q(out) + " --memory 6");
+  EXPECT_EQ(tight.status, 1);
+  EXPECT_NE(tight.err.find("more than the budget of 6 MiB (--memory)"), std::string::npos)
+      << tight.err;
 }
 
 // A tiled map end to end: --tile, what info prints of it, and the bad tiled files (truncated,

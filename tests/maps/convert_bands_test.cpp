@@ -6,8 +6,14 @@
 #include "engine/maps/tiled_map_writer.hpp"
 #include "tests/maps/maps_test_util.hpp"
 
-#include <gtest/gtest.h>
+#include "engine/maps/levels.hpp"
+#include "engine/maps/tiled_map.hpp"
 
+#include <gtest/gtest.h>
+#include <malloc.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -82,6 +88,55 @@ TEST(ConvertBands, TheBandWrittenFileIsWriteMapsOfTheWholeConversion) {
           32);
       EXPECT_TRUE(test::readBytes(a) == test::readBytes(b));
     }
+}
+
+// The heap in use (every arena, mmapped blocks included), bytes.
+std::int64_t heapInUse() {
+  const struct mallinfo2 m = mallinfo2();
+  return std::int64_t(m.uordblks) + std::int64_t(m.hblkhd);
+}
+
+// The writer holds what mapBandBytes says, not level 1 whole: a 4096-wide cross map whose level
+// 1 is 31 MiB as float is written in bands of 32 rows with the heap (sampled in every band's
+// fill and every progress report, through level 0 and the coarser levels read back) never
+// more than mapBandBytes above where it started, which is itself below level 1 whole.
+TEST(ConvertBands, TheWriterHoldsWhatMapBandBytesSaysNotLevel1Whole) {
+  const Layout dst = Layout::fromWidth(LayoutKind::Cross, 4096, kRenderGuard);
+  const std::int64_t level1 = levelLayouts(dst)[1].texelCount() * 12;
+  const int bandRows = 32, tile = 32;
+  const std::int64_t bound = mapBandBytes(dst, bandRows, tile);
+  ASSERT_LT(bound, level1);
+  for (const PixelType type : {PixelType::Half, PixelType::Float}) {
+    SCOPED_TRACE(type == PixelType::Half ? "half" : "float");
+    MapMetadata meta;
+    meta.pixelType = type;
+    const std::string path = test::tmpPath("large.exr");
+    const std::int64_t before = heapInUse();
+    std::atomic<std::int64_t> most{0};
+    const auto sample = [&] {
+      const std::int64_t held = heapInUse() - before;
+      for (std::int64_t m = most.load(); held > m && !most.compare_exchange_weak(m, held);) {
+      }
+    };
+    int reports = 0;
+    writeMapInBands(
+        dst, meta, path,
+        [&](int y0, int rows, float* rgb) {
+          for (std::size_t k = 0; k < std::size_t(rows) * dst.width() * 3; ++k)
+            rgb[k] = float((std::size_t(y0) * dst.width() * 3 + k) % 997) / 996.f;
+          sample();
+        },
+        bandRows,
+        [&](double) {
+          ++reports;
+          sample();
+        },
+        tile);
+    EXPECT_GT(reports, dst.height() / bandRows);
+    EXPECT_GT(most.load(), 0);
+    EXPECT_LE(most.load(), bound) << "level 1 whole: " << level1;
+    EXPECT_EQ(readMapHeader(path).levels, int(levelLayouts(dst).size()));
+  }
 }
 
 }  // namespace

@@ -6,10 +6,13 @@
 #include "engine/maps/convert_detail.hpp"
 #include "tests/maps/maps_test_util.hpp"
 
+#include <Imath/half.h>
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace occ {
 namespace {
@@ -144,6 +147,71 @@ TEST(Levels, AConstantMapStaysConstant) {
     std::fill(m.rgb.begin(), m.rgb.end(), 0.75f);
     const EnvMap c = nextLevel(m);
     for (float v : c.rgb) ASSERT_NEAR(v, 0.75f, 1e-6f) << layoutName(k);
+  }
+}
+
+// What a half file stores of every texel of m (as the writers round).
+EnvMap roundedToHalf(EnvMap m) {
+  for (float& v : m.rgb) v = float(Imath::half(std::clamp(v, -65504.0f, 65504.0f)));
+  return m;
+}
+
+// The band writer's chain: each level streamed into the next (NextLevelStream handing its rows
+// over), read back in bands of another height with its exact texels filled in by finishRows
+// (in any order of bands), and streamed into the level after it, is nextLevel of the whole
+// level as stored, bit for bit, for every layout, half and float, down to the coarsest level.
+TEST(Levels, StreamedCoarserLevelsAreNextLevelOfTheWholeLevel) {
+  for (LayoutKind k : kAllLayouts)
+    for (const bool half : {false, true}) {
+      SCOPED_TRACE(std::string(layoutName(k)) + (half ? " half" : " float"));
+      EnvMap finer = test::fill(Layout::fromDelta(k, 0.012, kRenderGuard), test::detailed(0.15));
+      for (std::size_t i = 0; i < finer.rgb.size(); i += 991) finer.rgb[i] = 1.0e5f;  // > half
+      if (half) finer = roundedToHalf(std::move(finer));
+      const std::vector<Layout> layouts = levelLayouts(finer.layout);
+      ASSERT_GE(layouts.size(), 4u);
+      for (std::size_t level = 1; level < layouts.size(); ++level) {
+        SCOPED_TRACE("level " + std::to_string(level));
+        EnvMap expected = nextLevel(finer);
+        if (half) expected = roundedToHalf(std::move(expected));
+        // The coarser rows as handed over, their exact texels left as they come.
+        EnvMap got = allocateEnvMap(layouts[level], Fill::Zero);
+        const std::size_t w3 = std::size_t(got.width()) * 3;
+        NextLevelStream s(finer.layout, half, [&](int y0, int rows, const void* texels) {
+          for (std::size_t i = 0; i < std::size_t(rows) * w3; ++i)
+            got.rgb[std::size_t(y0) * w3 + i] =
+                half ? float(static_cast<const Imath::half*>(texels)[i])
+                     : static_cast<const float*>(texels)[i];
+        });
+        const int band = 3 + int(level);  // bands that end anywhere in a part
+        for (int y = 0; y < finer.height(); y += band)
+          s.addRows(y, std::min(band, finer.height() - y), finer.texel(0, y));
+        EXPECT_THROW(s.finishRows(0, 1, got.texel(0, 0)), std::logic_error);
+        s.finishExact();
+        // Read back in bands of 5 from the last one up.
+        const int h = got.height();
+        for (int y = (h - 1) / 5 * 5; y >= 0; y -= 5)
+          s.finishRows(y, std::min(5, h - y), got.texel(0, y));
+        ASSERT_EQ(got.layout, expected.layout);
+        ASSERT_EQ(std::memcmp(got.rgb.data(), expected.rgb.data(), got.rgb.size() * sizeof(float)),
+                  0);
+        got.meta = finer.meta;
+        finer = std::move(got);
+      }
+    }
+}
+
+// What bytesHeld counts grows with the level's edges, not its area: a map 4 times as wide
+// holds about 4 times as much, and at a 16K panorama's size a small part of its coarser level
+// whole.
+TEST(Levels, AStreamHoldsItsExactTexelsNotTheLevel) {
+  for (LayoutKind k : kAllLayouts) {
+    const Layout small = Layout::fromWidth(k, 4096, kRenderGuard);
+    const Layout large = Layout::fromWidth(k, 16384, kRenderGuard);
+    const std::int64_t a = NextLevelStream::bytesHeld(small, false, 0);
+    const std::int64_t b = NextLevelStream::bytesHeld(large, false, 0);
+    EXPECT_GT(a, 0) << layoutName(k);
+    EXPECT_LT(b, 6 * a) << layoutName(k);
+    EXPECT_LT(b, levelLayouts(large)[1].texelCount() * 12 / 4) << layoutName(k);
   }
 }
 
