@@ -281,35 +281,64 @@ Imf::Header levelHeader(const Layout& base, const Layout& l, const MapMetadata& 
 
 }  // namespace
 
+namespace {
+
+// Rows y0 .. y0 + n - 1 (one row of tiles) of a part from px (3 values of `type` a texel).
+void writeTileRow(Imf::TiledOutputPart& part, const char* px, Imf::PixelType type, int y0, int n,
+                  int w) {
+  const std::size_t xs = 3 * (type == Imf::HALF ? sizeof(Imath::half) : sizeof(float));
+  Imf::FrameBuffer fb;
+  const char* names[3] = {"R", "G", "B"};
+  for (int c = 0; c < 3; ++c)
+    fb.insert(names[c], Imf::Slice::Make(type, px + c * (xs / 3), Imath::V2i(0, y0), w, n, xs,
+                                         xs * std::size_t(w)));
+  part.setFrameBuffer(fb);
+  const int ty = y0 / part.tileYSize();
+  part.writeTiles(0, part.numXTiles(0) - 1, ty, ty);  // compressed on OpenEXR's threads
+}
+
+}  // namespace
+
 void detail::writeTileRows(Imf::TiledOutputPart& part, const float* src, int y0, int rows, int w,
                            bool half, std::vector<Imath::half>& halves) {
-  const int T = part.tileYSize(), tilesX = part.numXTiles(0);
+  const int T = part.tileYSize();
   for (int r0 = 0; r0 < rows; r0 += T) {
     // OpenEXR writes a channel from a slice of its own type: half maps go through a row of tiles
     // converted to half (exactly: the texels are rounded already).
     const int n = std::min(T, rows - r0);
     const float* p = src + std::size_t(r0) * w * 3;
     const std::size_t count = std::size_t(n) * w * 3;
-    if (half) {
-      halves.resize(count);
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, std::size_t(1) << 15),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i)
-                            halves[i] = Imath::half(p[i]);
-                        });
+    if (!half) {
+      writeTileRow(part, reinterpret_cast<const char*>(p), Imf::FLOAT, y0 + r0, n, w);
+      continue;
     }
-    const char* px =
-        half ? reinterpret_cast<const char*>(halves.data()) : reinterpret_cast<const char*>(p);
-    const std::size_t xs = 3 * (half ? sizeof(Imath::half) : sizeof(float));
-    Imf::FrameBuffer fb;
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c)
-      fb.insert(names[c], Imf::Slice::Make(half ? Imf::HALF : Imf::FLOAT, px + c * (xs / 3),
-                                           Imath::V2i(0, y0 + r0), w, n, xs, xs * std::size_t(w)));
-    part.setFrameBuffer(fb);
-    const int ty = (y0 + r0) / T;
-    part.writeTiles(0, tilesX - 1, ty, ty);  // compressed on OpenEXR's threads
+    halves.resize(count);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, std::size_t(1) << 15),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i)
+                          halves[i] = Imath::half(p[i]);
+                      });
+    writeTileRow(part, reinterpret_cast<const char*>(halves.data()), Imf::HALF, y0 + r0, n, w);
   }
+}
+
+void detail::writeTileRows(Imf::TiledOutputPart& part, const Imath::half* src, int y0, int rows,
+                           int w) {
+  const int T = part.tileYSize();
+  for (int r0 = 0; r0 < rows; r0 += T)
+    writeTileRow(part, reinterpret_cast<const char*>(src + std::size_t(r0) * w * 3), Imf::HALF,
+                 y0 + r0, std::min(T, rows - r0), w);
+}
+
+void detail::roundToHalf(float* p, Imath::half* halves, std::size_t n) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, std::size_t(1) << 16),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                        const Imath::half h(std::clamp(p[k], -65504.0f, 65504.0f));
+                        halves[k] = h;
+                        p[k] = float(h);
+                      }
+                    });
 }
 
 void detail::checkWritten(const std::string& path, const std::string& tmp, int levels,

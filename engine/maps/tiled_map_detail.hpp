@@ -20,6 +20,8 @@ namespace occ::detail {
 // What half stores: clamped to its range (the float -> half conversion would make a bright sun
 // Inf), rounded to its 11 bits, in place, from every core.
 void roundToHalf(float* p, std::size_t n);
+// The same, keeping the halves too (n of them).
+void roundToHalf(float* p, Imath::half* halves, std::size_t n);
 
 // The headers of every part of the map whose level 0 is base (levelLayouts(base)).
 std::vector<Imf::Header> levelHeaders(const Layout& base, const MapMetadata& meta, int tileSize);
@@ -29,6 +31,8 @@ std::vector<Imf::Header> levelHeaders(const Layout& base, const MapMetadata& met
 // halves: scratch.
 void writeTileRows(Imf::TiledOutputPart& part, const float* src, int y0, int rows, int w, bool half,
                    std::vector<Imath::half>& halves);
+// The same of a half map's rows as half (w * 3 a row).
+void writeTileRows(Imf::TiledOutputPart& part, const Imath::half* src, int y0, int rows, int w);
 
 // Writes level `first` (as computed: it is rounded to half here when the map is half) and every
 // coarser part of file, each nextLevel of the previous as stored. Progress: done + the texels

@@ -75,8 +75,9 @@ std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize) {
     return NextLevelStream::bytesHeld(levels[std::size_t(k)], false, rows) +
            (heldWhole(c, bandBytes) ? c.texelCount() * kFloatTexel : 0);
   };
-  // Level 0: two bands.
-  std::int64_t most = 2 * bandBytes + tileRowBytes(layout.width(), tileSize) + next(0, band);
+  // Level 0: two bands, as float and (half maps) as half.
+  std::int64_t most =
+      2 * bandBytes * 3 / 2 + tileRowBytes(layout.width(), tileSize) + next(0, band);
   for (int k = 1; k < n; ++k) {
     const Layout& l = levels[std::size_t(k)];
     if (heldWhole(l, bandBytes)) {
@@ -247,13 +248,18 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
     {
       // Two bands: the next one is filled (and rounded) on another thread while this one's
       // level 1 rows are made and its tiles compressed. Every value is filled before it is read.
+      // A half map's bands are also kept as half, as rounded, for its tiles.
       TexelBuffer buffers[2];
-      for (TexelBuffer& b : buffers) resizeZeroed(b, std::size_t(band) * w * 3, Fill::None);
+      std::vector<Imath::half, DefaultInitAllocator<Imath::half>> bandHalves[2];
+      for (int b = 0; b < 2; ++b) {
+        resizeZeroed(buffers[b], std::size_t(band) * w * 3, Fill::None);
+        if (half) bandHalves[b].resize(std::size_t(band) * w * 3);
+      }
       auto produce = [&](int b) {
         const int y0 = b * band, rows = std::min(band, h - y0);
         float* rgb = buffers[b % 2].data();
         fill(y0, rows, rgb);
-        if (half) roundToHalf(rgb, std::size_t(rows) * w * 3);
+        if (half) roundToHalf(rgb, bandHalves[b % 2].data(), std::size_t(rows) * w * 3);
       };
       Imf::TiledOutputPart part(*file, 0);
       std::future<void> ahead = std::async(std::launch::async, produce, 0);
@@ -267,7 +273,10 @@ void writeMapInBands(const Layout& layout, const MapMetadata& meta, const std::s
           std::future<void> coarser;
           if (next.stream)
             coarser = std::async(std::launch::async, [&] { next.stream->addRows(y0, rows, rgb); });
-          writeTileRows(part, rgb, y0, rows, w, half, halves);
+          if (half)
+            writeTileRows(part, bandHalves[b % 2].data(), y0, rows, w);
+          else
+            writeTileRows(part, rgb, y0, rows, w, false, halves);
           if (coarser.valid()) coarser.get();
         } catch (const std::exception& e) {
           throw MapError(path + ": cannot write: " + what(e));

@@ -34,10 +34,10 @@ int mapBandRows(const Layout& layout, int bandRows, int tileSize);
 int bandRowsFor(const Layout& layout, std::int64_t budget);
 
 // What writeMapInBands holds at most, in bytes, for bands of bandRows (mapBandRows) rows: two
-// bands of level 0 as float, a row of tiles as half and OpenEXR's tile buffers, and the
-// streams' exact texels (NextLevelStream::bytesHeld); later a band of a coarser level as it is
-// read back; a coarser level no larger than a band whole, with the next one. The levels'
-// scratch files are not memory (the page cache holds them).
+// bands of level 0 as float (and as half, for a half map), a row of tiles as half and
+// OpenEXR's tile buffers, and the streams' exact texels (NextLevelStream::bytesHeld); later a
+// band of a coarser level as it is read back; a coarser level no larger than a band whole,
+// with the next one. The levels' scratch files are not memory (the page cache holds them).
 std::int64_t mapBandBytes(const Layout& layout, int bandRows, int tileSize);
 
 // Writes the map of `layout` (guard kRenderGuard; MapError otherwise) and meta (meta.pixelType
