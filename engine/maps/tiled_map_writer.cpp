@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace occ {
@@ -55,10 +56,12 @@ bool heldWhole(const Layout& level, std::int64_t bandBytes) {
 }
 
 // What writeTileRows and OpenEXR's compression hold for a part of width w: a row of tiles as
-// half, and a tile's uncompressed and compressed buffers for two tiles per thread.
+// half, and a tile's uncompressed and compressed buffers for two tiles per thread (of the
+// thread count initExrThreads gives OpenEXR, whether or not it has yet).
 std::int64_t tileRowBytes(int w, int tileSize) {
   const std::int64_t tile = std::int64_t(tileSize) * tileSize * kFloatTexel;
-  return std::int64_t(tileSize) * w * 6 + 2 * std::int64_t(Imf::globalThreadCount() + 1) * 2 * tile;
+  const std::int64_t threads = std::max(1u, std::thread::hardware_concurrency());
+  return std::int64_t(tileSize) * w * 6 + 2 * (threads + 1) * 2 * tile;
 }
 
 }  // namespace
