@@ -6,6 +6,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -223,7 +224,7 @@ struct NextLevelStream::Impl {
       for (const int i : columns[std::size_t(j)]) exact.push_back({i, j});
     columns = {};
     taps.resize(count * 4);
-    needs.resize(count * 16);
+    needs.resize(count * 8);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t e = r.begin(); e != r.end(); ++e)
@@ -231,12 +232,9 @@ struct NextLevelStream::Impl {
                             const Vec2d p = plan.exactTapAt(exact[e][0], exact[e][1], q);
                             const Tap t = tapAt(fw, fh, p.x, p.y);
                             const std::size_t k = e * 4 + std::size_t(q);
-                            const auto slot = std::uint32_t(k * 4);
                             taps[k] = t;
-                            needs[k * 4] = {t.j, t.i, slot};
-                            needs[k * 4 + 1] = {t.j, t.i1, slot + 1};
-                            needs[k * 4 + 2] = {t.j1, t.i, slot + 2};
-                            needs[k * 4 + 3] = {t.j1, t.i1, slot + 3};
+                            needs[k * 2] = {t.j, std::uint32_t(k * 2)};
+                            needs[k * 2 + 1] = {t.j1, std::uint32_t(k * 2 + 1)};
                           }
                       });
     // Any order of equal rows: each need writes its own slot.
@@ -245,10 +243,11 @@ struct NextLevelStream::Impl {
     values.resize(exact.size() * 4 * 4 * 3);
   }
 
-  // A finer texel an exact tap reads: row y, column x, into values[slot * 3].
+  // A finer row an exact tap reads: tap pair / 2's row y (its upper row, texels (i, y) and
+  // (i1, y), when pair is even; else its lower one), into values[pair * 6].
   struct Need {
-    int y, x;
-    std::uint32_t slot;
+    int y;
+    std::uint32_t pair;
   };
   Plan plan;
   bool storeHalf;
@@ -258,7 +257,9 @@ struct NextLevelStream::Impl {
   std::vector<std::array<int, 2>> exact;                               // (i, j) of the exact texels
   std::vector<Tap> taps;                                               // 4 per exact texel
   std::vector<Need> needs;                                             // by row
-  std::vector<float> values;  // 4 texels of 3 floats per tap
+  std::vector<float> values;       // 4 texels of 3 floats per tap
+  std::vector<float> exactValues;  // 3 per exact texel, once finishExact has made them
+  bool exactDone = false;
   std::size_t nextNeed = 0;
   std::vector<float> window;  // finer rows windowLo .. (the last band's first row) - 1
   int windowLo = 0, received = 0, nextRow = 0;
@@ -284,10 +285,13 @@ void NextLevelStream::addRows(int firstRow, int rows, const float* rgb) {
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t k = r.begin(); k != r.end(); ++k) {
                         const Impl::Need& e = s.needs[k];
-                        const float* t =
-                            rgb + std::size_t(e.y - firstRow) * fw3 + std::size_t(e.x) * 3;
-                        float* o = s.values.data() + std::size_t(e.slot) * 3;
-                        o[0] = t[0], o[1] = t[1], o[2] = t[2];
+                        const Tap& tap = s.taps[e.pair / 2];
+                        const float* row = rgb + std::size_t(e.y - firstRow) * fw3;
+                        const float* a = row + std::size_t(tap.i) * 3;
+                        const float* b = row + std::size_t(tap.i1) * 3;
+                        float* o = s.values.data() + std::size_t(e.pair) * 6;
+                        o[0] = a[0], o[1] = a[1], o[2] = a[2];
+                        o[3] = b[0], o[4] = b[1], o[5] = b[2];
                       }
                     });
   s.nextNeed = n;
@@ -360,12 +364,20 @@ EnvMap NextLevelStream::finish(const MapMetadata& meta) {
 }
 
 void NextLevelStream::finishInto(EnvMap& level) {
-  Impl& s = *impl_;
-  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
-    throw std::logic_error("NextLevelStream: finished before every row was added");
+  const Impl& s = *impl_;
   if (!(level.layout == s.plan.coarse) ||
       level.rgb.size() != std::size_t(s.plan.coarse.texelCount()) * 3)
     throw std::logic_error("NextLevelStream: finishInto a level of another layout");
+  if (!s.exactDone) finishExact();
+  finishRows(0, level.height(), level.rgb.data());
+}
+
+void NextLevelStream::finishExact() {
+  Impl& s = *impl_;
+  if (s.exactDone) return;
+  if (s.received != s.plan.fine.height() || s.nextRow != s.plan.coarse.height())
+    throw std::logic_error("NextLevelStream: finished before every row was added");
+  s.exactValues.resize(s.exact.size() * 3);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.exact.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t e = r.begin(); e != r.end(); ++e) {
@@ -376,13 +388,56 @@ void NextLevelStream::finishInto(EnvMap& level) {
                           blend(s.taps[e * 4 + q], v, v + 3, v + 6, v + 9, c);
                           for (int k = 0; k < 3; ++k) sum[k] += c[k];
                         }
-                        float* o = level.texel(s.exact[e][0], s.exact[e][1]);
+                        float* o = s.exactValues.data() + e * 3;
                         for (int k = 0; k < 3; ++k) {
                           o[k] = float(0.25 * sum[k]);
                           if (s.storeHalf) o[k] = float(toHalf(o[k]));
                         }
                       }
                     });
+  // What the taps read is no longer needed.
+  s.taps = {}, s.needs = {}, s.values = {}, s.window = {};
+  s.exactDone = true;
+}
+
+void NextLevelStream::finishRows(int firstRow, int rows, float* rgb) const {
+  const Impl& s = *impl_;
+  if (!s.exactDone) throw std::logic_error("NextLevelStream: finishRows before finishExact");
+  if (firstRow < 0 || rows < 0 || firstRow + rows > s.plan.coarse.height())
+    throw std::logic_error("NextLevelStream: finishRows beyond the coarser level");
+  // The exact texels are in order of rows, and of columns within a row.
+  const auto byRow = [](const std::array<int, 2>& e, int j) { return e[1] < j; };
+  const auto b = std::lower_bound(s.exact.begin(), s.exact.end(), firstRow, byRow);
+  const auto e = std::lower_bound(b, s.exact.end(), firstRow + rows, byRow);
+  const std::size_t w3 = std::size_t(s.plan.coarse.width()) * 3;
+  for (auto it = b; it != e; ++it) {
+    const float* v = s.exactValues.data() + std::size_t(it - s.exact.begin()) * 3;
+    float* o = rgb + std::size_t((*it)[1] - firstRow) * w3 + std::size_t((*it)[0]) * 3;
+    o[0] = v[0], o[1] = v[1], o[2] = v[2];
+  }
+}
+
+std::int64_t NextLevelStream::bytesHeld(const Layout& finer, bool storeHalf, int finerRows) {
+  const Plan plan(finer);
+  const std::int64_t cw = plan.coarse.width(), ch = plan.coarse.height();
+  std::int64_t rows = 0, columns = 0;
+  for (const Axis::Taps& t : plan.ay.taps) rows += t.n == 0;
+  for (const Axis::Taps& t : plan.ax.taps) columns += t.n == 0;
+  // Clover's diagonals: |a| within 3 texels of |b| is two open runs 6 texels long a row in
+  // each square (a near |b| and near -|b|): at most 12 texels.
+  const std::int64_t exact = rows * cw + columns * ch + (plan.clover ? 12 * ch * plan.pc.nx : 0);
+  const std::int64_t perExact =
+      std::int64_t(sizeof(std::array<int, 2>) + 4 * sizeof(Tap) + 8 * sizeof(Impl::Need) +
+                   16 * 3 * sizeof(float) + 3 * sizeof(float) + sizeof(int));
+  const std::int64_t fw3 = std::int64_t(finer.width()) * 3, cw3 = cw * 3;
+  const std::int64_t threads = tbb::this_task_arena::max_concurrency();
+  // The kept finer rows (at most 4) and their copy; a call's coarser rows (half its finer
+  // rows, and the two the window completes); each task's blended row and coarser row.
+  const std::int64_t window = 2 * 4 * fw3 * std::int64_t(sizeof(float));
+  const std::int64_t out =
+      (std::int64_t(finerRows) / 2 + 2) * cw3 * std::int64_t(storeHalf ? 2 : 4);
+  const std::int64_t tasks = threads * (fw3 + cw3) * std::int64_t(sizeof(float));
+  return exact * perExact + ch * std::int64_t(sizeof(std::vector<int>)) + window + out + tasks;
 }
 
 }  // namespace occ
