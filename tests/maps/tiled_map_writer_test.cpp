@@ -80,7 +80,7 @@ TEST(TiledMapWriter, NextLevelStreamIsNextLevelBitForBitInBandsOfAnyHeight) {
   }
 }
 
-// Handing the coarser rows over as they are made (the writer's compressed scratch) and filling
+// Handing the coarser rows over as they are made (to the writer's scratch file) and filling
 // the exact texels in afterwards is finish's level bit for bit, half and float; each row is
 // handed over once, in order.
 TEST(TiledMapWriter, NextLevelStreamHandsItsRowsOverInOrderAndFinishesIntoThem) {
