@@ -29,6 +29,8 @@ using detail::BilinearTap;
 using detail::Box;
 using detail::Filter1D;
 using detail::filter1D;
+using detail::Float4;
+using detail::kMaxSamples;
 using detail::load3;
 using detail::madd;
 using detail::Patch;
@@ -311,6 +313,7 @@ class Resampler {
       if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
     if constexpr (Tap::kShrinkBox) {
       const Box fu = Box::of<BilinearTap>(eu), fv = Box::of<BilinearTap>(ev);
+      if (sharpInside(lv, i0, j0, ni, nj, p, bu, bv, fu, fv)) return true;
       for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
         float* o = at(i0, j);
         for (int i = 0; i < ni; ++i, o += 3)
@@ -347,19 +350,29 @@ class Resampler {
   // nodes' box, which the tile test has checked against the exact mapping), so a box check
   // replaces the per-tap wrap, clamp and border tests, and tap offsets are counted from the
   // box's first row. Returns false (nothing written) otherwise.
-  bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa) {
-    double x0 = pa.node[0][0].x, x1 = x0, y0 = pa.node[0][0].y, y1 = y0;
+  // The box the samples of a patch over [0, 1]^2 lie in: a bilinear patch's within its corners'
+  // bounding box, a biquadratic one's within a texel of its nodes' (the tile test has checked it
+  // against the exact mapping); m, the margin, also covers the float rounding of positions.
+  struct SampleBox {
+    double x0, x1, y0, y1, m;
+  };
+  static SampleBox sampleBox(const Patch& pa) {
+    SampleBox r{pa.node[0][0].x, pa.node[0][0].x, pa.node[0][0].y, pa.node[0][0].y,
+                pa.quadratic ? 1.0 : 0.01};
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) {
         if (!pa.quadratic && (a == 1 || b == 1)) continue;
         const Vec2d& p = pa.node[a][b];
-        x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y),
-        y1 = std::max(y1, p.y);
+        r.x0 = std::min(r.x0, p.x), r.x1 = std::max(r.x1, p.x), r.y0 = std::min(r.y0, p.y),
+        r.y1 = std::max(r.y1, p.y);
       }
+    return r;
+  }
+
+  bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa) {
+    const auto [x0, x1, y0, y1, m] = sampleBox(pa);
     // Tap cells [floor(c - 0.5), +1]; the 4-float load of a cell's right texel reads one float
-    // of the texel after it, so x stays 2 texels from the right border. The margin covers the
-    // float rounding of the interpolation (and a biquadratic patch's bulge).
-    const double m = pa.quadratic ? 1.0 : 0.01;
+    // of the texel after it, so x stays 2 texels from the right border.
     if (!(x0 >= 0.5 + m && x1 < lv.w - 2.5 - m && y0 >= 0.5 + m && y1 < lv.h - 1.5 - m))
       return false;
     const int r0 = int(y0 - 0.5 - m), r1 = int(y1 - 0.5 + m) + 1;
@@ -427,7 +440,8 @@ class Resampler {
   // box (su x sv), where they are all sharp (alpha 1, per channel: Tap::at lowers alpha where
   // the taps' range is large); elsewhere blended by alpha with the box filter's texel over the
   // whole footprint (fu x fv bilinear taps), which keeps a sun's energy. pos(u, v): the level
-  // pixel coordinates at (u, v), texel i of ni (j of nj) spanning [i, i + 1) / ni.
+  // pixel coordinates at (u, v), texel i of ni (j of nj) spanning [i, i + 1) / ni. This is the
+  // filter's definition; sharpInside computes the same values faster where it can.
   template <class Pos>
   __m128 sharpTexel(const SourceLevel& lv, const Box& su, const Box& sv, const Box& fu,
                     const Box& fv, int i, int j, int ni, int nj, const Pos& pos) const {
@@ -439,7 +453,16 @@ class Resampler {
         acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y), alpha));
       }
     }
-    acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(su.k * sv.k)));
+    return blendWithBox(lv, acc, alpha, su.k * sv.k, fu, fv, i, j, ni, nj, pos);
+  }
+
+  // The sharp taps' sum `acc` (of `taps` taps) as a texel: their mean where alpha is 1, else
+  // blended with the box filter's texel.
+  template <class Pos>
+  static __m128 blendWithBox(const SourceLevel& lv, __m128 acc, __m128 alpha, int taps,
+                             const Box& fu, const Box& fv, int i, int j, int ni, int nj,
+                             const Pos& pos) {
+    acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(taps)));
     if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
     __m128 box = _mm_setzero_ps();
     for (int b = 0; b < fv.k; ++b) {
@@ -451,6 +474,79 @@ class Resampler {
     }
     box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
     return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
+  }
+
+  // sharpTexel over a tile whose every cubic tap lies inside the rows and columns the level
+  // stores (one check of the patch's sample box instead of each tap's), with the same values
+  // to the last bit: positions in double as Patch::at computes them (its row once per sample
+  // row, not per sample), then as in CatmullRomTap::at, with the cells' fractions and weights
+  // four taps at a time in SSE lanes (the same float operations) and the 16 texels of a tap
+  // read at offsets from the box's first row. Returns false (nothing written) otherwise.
+  bool sharpInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa,
+                   const Box& su, const Box& sv, const Box& fu, const Box& fv) const {
+    const auto [x0, x1, y0, y1, m] = sampleBox(pa);
+    // Cells [floor(c - 0.5) - 1, +2], as CatmullRomTap::at's test for its 4-float loads.
+    if (!(x0 >= 1.5 + m && x1 < lv.w - 2.5 - m && y0 >= 1.5 + m && y1 < lv.h - 1.5 - m))
+      return false;
+    const int r0 = int(y0 - 0.5 - m) - 1, r1 = int(y1 - 0.5 + m) + 2;
+    if (!lv.holdsRows(r0, r1)) return false;
+    const float* base = lv.row(r0);  // rows r0 .. r1 follow each other (one cap, or all)
+    const std::ptrdiff_t stride = std::ptrdiff_t(lv.stride);
+    const int taps = su.k * sv.k, n = ni * taps;  // a texel's taps, a texel row's
+    std::array<double, kTile * kMaxSamples> us;   // u of sample a of texel i: [i * su.k + a]
+    for (int i = 0; i < ni; ++i)
+      for (int a = 0; a < su.k; ++a) us[std::size_t(i * su.k + a)] = su.at<Tap>(i, a, ni);
+    constexpr int kChunk = 64;  // taps whose cells are found together
+    alignas(16) float px[kChunk], py[kChunk], wx[4][kChunk], wy[4][kChunk];
+    alignas(16) std::int32_t cx[kChunk], cy[kChunk];
+    const __m128 half = _mm_set1_ps(0.5f);
+    for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+      std::array<Vec2d, kMaxSamples> ra, rb, rc;  // Patch::row of each sample row
+      for (int b = 0; b < sv.k; ++b)
+        pa.row(sv.at<Tap>(j - j0, b, nj), ra[std::size_t(b)], rb[std::size_t(b)],
+               rc[std::size_t(b)]);
+      __m128 acc[kTile], alpha[kTile];
+      std::fill_n(acc, ni, _mm_setzero_ps());
+      std::fill_n(alpha, ni, _mm_set1_ps(1.0f));
+      for (int t0 = 0; t0 < n; t0 += kChunk) {
+        const int count = std::min(kChunk, n - t0);
+        // Positions: tap t is sample (a, b) of texel i, b-major as in sharpTexel.
+        for (int t = 0; t < count; ++t) {
+          const int i = (t0 + t) / taps, r = (t0 + t) % taps, b = r / su.k, a = r % su.k;
+          const double u = us[std::size_t(i * su.k + a)];
+          const Vec2d q = ra[std::size_t(b)] + (rb[std::size_t(b)] + rc[std::size_t(b)] * u) * u;
+          px[t] = float(q.x), py[t] = float(q.y);
+        }
+        for (int t = count; t < (count + 3) / 4 * 4; ++t) px[t] = px[0], py[t] = py[0];
+        // Cells and weights (cellOf: coordinates inside, so positive, truncation the floor).
+        for (int t = 0; t < count; t += 4) {
+          const __m128 x = _mm_sub_ps(_mm_load_ps(px + t), half),
+                       y = _mm_sub_ps(_mm_load_ps(py + t), half);
+          const __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
+          _mm_store_si128(reinterpret_cast<__m128i*>(cx + t), ix);
+          _mm_store_si128(reinterpret_cast<__m128i*>(cy + t), iy);
+          Float4 w[4];
+          Tap::weights(Float4(_mm_sub_ps(x, _mm_cvtepi32_ps(ix))), w);
+          for (int k = 0; k < 4; ++k) _mm_store_ps(wx[k] + t, w[k].v);
+          Tap::weights(Float4(_mm_sub_ps(y, _mm_cvtepi32_ps(iy))), w);
+          for (int k = 0; k < 4; ++k) _mm_store_ps(wy[k] + t, w[k].v);
+        }
+        for (int t = 0; t < count; ++t) {
+          const float* p = base + (cy[t] - 1 - r0) * stride + (cx[t] - 1) * 3;
+          const float tx[4] = {wx[0][t], wx[1][t], wx[2][t], wx[3][t]};
+          const float ty[4] = {wy[0][t], wy[1][t], wy[2][t], wy[3][t]};
+          const int i = (t0 + t) / taps;
+          acc[i] = _mm_add_ps(
+              acc[i], tap_.combine([&](int a, int b) { return load3(p + b * stride + 3 * a); }, tx,
+                                   ty, alpha[i]));
+        }
+      }
+      float* o = at(i0, j);
+      for (int i = 0; i < ni; ++i, o += 3)
+        store3(o, blendWithBox(lv, acc[i], alpha[i], taps, fu, fv, i, j - j0, ni, nj,
+                               [&](double u, double v) { return pa.at(u, v); }));
+    }
+    return true;
   }
 
   // A texel where the mapping is not smooth (a seam crosses it, or it is close to a pole):

@@ -152,6 +152,20 @@ struct BilinearTap {
   __m128 at(const SourceLevel& s, float px, float py) const { return tap(s, px, py); }
 };
 
+// Four floats in SSE lanes with the arithmetic of a float, so that one template computes the
+// same values (to the last bit: the same IEEE operations in the same order) for one fraction
+// or four.
+struct Float4 {
+  __m128 v;
+  Float4() = default;
+  explicit Float4(float f) : v(_mm_set1_ps(f)) {}
+  explicit Float4(__m128 x) : v(x) {}
+  friend Float4 operator+(Float4 a, Float4 b) { return Float4(_mm_add_ps(a.v, b.v)); }
+  friend Float4 operator-(Float4 a, Float4 b) { return Float4(_mm_sub_ps(a.v, b.v)); }
+  friend Float4 operator*(Float4 a, Float4 b) { return Float4(_mm_mul_ps(a.v, b.v)); }
+  friend Float4 operator-(Float4 a) { return Float4(_mm_xor_ps(a.v, _mm_set1_ps(-0.0f))); }
+};
+
 struct CatmullRomTap {
   static constexpr bool kFastPaths = false;
   static constexpr bool kShrinkBox = true;
@@ -161,13 +175,15 @@ struct CatmullRomTap {
   // none (one tap at the texel's centre) where the texel is no larger than the source's.
   static double boxWidth(double extent) { return std::sqrt(std::max(extent * extent - 1.0, 0.0)); }
   float mean = 1.0f;  // the source's mean radiance (sourceMean), > 0
-  // The weights of the texels at -1, 0, 1, 2 from the cell's first, at fraction t.
-  static void weights(float t, float w[4]) {
-    const float t2 = t * t, t3 = t2 * t;
-    w[0] = 0.5f * (-t3 + 2 * t2 - t);
-    w[1] = 0.5f * (3 * t3 - 5 * t2) + 1;
-    w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
-    w[3] = 0.5f * (t3 - t2);
+  // The weights of the texels at -1, 0, 1, 2 from the cell's first, at fraction t (a float, or
+  // four in a Float4).
+  template <class F>
+  static void weights(F t, F w[4]) {
+    const F t2 = t * t, t3 = t2 * t;
+    w[0] = F(0.5f) * (-t3 + F(2.0f) * t2 - t);
+    w[1] = F(0.5f) * (F(3.0f) * t3 - F(5.0f) * t2) + F(1.0f);
+    w[2] = F(0.5f) * (F(-3.0f) * t3 + F(4.0f) * t2 + t);
+    w[3] = F(0.5f) * (t3 - t2);
   }
   // The tap clamped to the range of the 2 x 2 texels around it; alpha lowered (per channel) to
   // the fade of the 4 x 4 texels' range.
@@ -177,18 +193,24 @@ struct CatmullRomTap {
     float wx[4], wy[4];
     weights(c.fx, wx);
     weights(c.fy, wy);
-    const bool inside = i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h;
+    if (i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h) {
+      const float* r[4];
+      for (int b = 0; b < 4; ++b) r[b] = s.row(j - 1 + b) + std::size_t(i - 1) * 3;
+      return combine([&](int a, int b) { return load3(r[b] + 3 * a); }, wx, wy, alpha);
+    }
+    return combine([&](int a, int b) { return load3Safe(s.texel(i - 1 + a, j - 1 + b)); }, wx, wy,
+                   alpha);
+  }
+  // The tap from its 4 x 4 texels, texel(a, b) at a - 1, b - 1 from the cell's first (at and
+  // the resampler's fast path share it: the same sums in the same order).
+  template <class Texel>
+  __m128 combine(const Texel& texel, const float wx[4], const float wy[4], __m128& alpha) const {
     __m128 cubic = _mm_setzero_ps(), lo2 = cubic, hi2 = cubic;
     __m128 lo4 = _mm_set1_ps(std::numeric_limits<float>::infinity()),
            hi4 = _mm_set1_ps(-std::numeric_limits<float>::infinity());
     for (int b = 0; b < 4; ++b) {
       __m128 t[4];
-      if (inside) {
-        const float* r = s.row(j - 1 + b) + std::size_t(i - 1) * 3;
-        for (int a = 0; a < 4; ++a) t[a] = load3(r + 3 * a);
-      } else {
-        for (int a = 0; a < 4; ++a) t[a] = load3Safe(s.texel(i - 1 + a, j - 1 + b));
-      }
+      for (int a = 0; a < 4; ++a) t[a] = texel(a, b);
       __m128 row = _mm_mul_ps(t[0], _mm_set1_ps(wx[0]));
       for (int a = 1; a < 4; ++a) row = madd(t[a], wx[a], row);
       cubic = madd(row, wy[b], cubic);
