@@ -492,11 +492,14 @@ class Resampler {
     if (!lv.holdsRows(r0, r1)) return false;
     const float* base = lv.row(r0);  // rows r0 .. r1 follow each other (one cap, or all)
     const std::ptrdiff_t stride = std::ptrdiff_t(lv.stride);
-    const int taps = su.k * sv.k, n = ni * taps;  // a texel's taps, a texel row's
-    std::array<double, kTile * kMaxSamples> us;   // u of sample a of texel i: [i * su.k + a]
+    const int taps = su.k * sv.k;                // a texel's
+    std::array<double, kTile * kMaxSamples> us;  // u of sample a of texel i: [i * su.k + a]
     for (int i = 0; i < ni; ++i)
       for (int a = 0; a < su.k; ++a) us[std::size_t(i * su.k + a)] = su.at<Tap>(i, a, ni);
-    constexpr int kChunk = 64;  // taps whose cells are found together
+    // The taps of `group` texels at a time (at least one: kMaxSamples^2 taps) find their cells
+    // together.
+    constexpr int kChunk = kMaxSamples * kMaxSamples;
+    const int group = std::max(1, kChunk / taps);
     alignas(16) float px[kChunk], py[kChunk], wx[4][kChunk], wy[4][kChunk];
     alignas(16) std::int32_t cx[kChunk], cy[kChunk];
     const __m128 half = _mm_set1_ps(0.5f);
@@ -506,20 +509,21 @@ class Resampler {
         pa.row(sv.at<Tap>(j - j0, b, nj), ra[std::size_t(b)], rb[std::size_t(b)],
                rc[std::size_t(b)]);
       __m128 acc[kTile], alpha[kTile];
-      std::fill_n(acc, ni, _mm_setzero_ps());
-      std::fill_n(alpha, ni, _mm_set1_ps(1.0f));
-      for (int t0 = 0; t0 < n; t0 += kChunk) {
-        const int count = std::min(kChunk, n - t0);
-        // Positions: tap t is sample (a, b) of texel i, b-major as in sharpTexel.
-        for (int t = 0; t < count; ++t) {
-          const int i = (t0 + t) / taps, r = (t0 + t) % taps, b = r / su.k, a = r % su.k;
-          const double u = us[std::size_t(i * su.k + a)];
-          const Vec2d q = ra[std::size_t(b)] + (rb[std::size_t(b)] + rc[std::size_t(b)] * u) * u;
-          px[t] = float(q.x), py[t] = float(q.y);
-        }
-        for (int t = count; t < (count + 3) / 4 * 4; ++t) px[t] = px[0], py[t] = py[0];
+      for (int g0 = 0; g0 < ni; g0 += group) {
+        const int g1 = std::min(ni, g0 + group), count = (g1 - g0) * taps;
+        // Positions: sample (a, b) of each texel, b-major as in sharpTexel.
+        int t = 0;
+        for (int i = g0; i < g1; ++i)
+          for (int b = 0; b < sv.k; ++b)
+            for (int a = 0; a < su.k; ++a, ++t) {
+              const double u = us[std::size_t(i * su.k + a)];
+              const Vec2d q =
+                  ra[std::size_t(b)] + (rb[std::size_t(b)] + rc[std::size_t(b)] * u) * u;
+              px[t] = float(q.x), py[t] = float(q.y);
+            }
+        for (; t % 4 != 0; ++t) px[t] = px[0], py[t] = py[0];
         // Cells and weights (cellOf: coordinates inside, so positive, truncation the floor).
-        for (int t = 0; t < count; t += 4) {
+        for (t = 0; t < count; t += 4) {
           const __m128 x = _mm_sub_ps(_mm_load_ps(px + t), half),
                        y = _mm_sub_ps(_mm_load_ps(py + t), half);
           const __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
@@ -531,14 +535,17 @@ class Resampler {
           Tap::weights(Float4(_mm_sub_ps(y, _mm_cvtepi32_ps(iy))), w);
           for (int k = 0; k < 4; ++k) _mm_store_ps(wy[k] + t, w[k].v);
         }
-        for (int t = 0; t < count; ++t) {
-          const float* p = base + (cy[t] - 1 - r0) * stride + (cx[t] - 1) * 3;
-          const float tx[4] = {wx[0][t], wx[1][t], wx[2][t], wx[3][t]};
-          const float ty[4] = {wy[0][t], wy[1][t], wy[2][t], wy[3][t]};
-          const int i = (t0 + t) / taps;
-          acc[i] = _mm_add_ps(
-              acc[i], tap_.combine([&](int a, int b) { return load3(p + b * stride + 3 * a); }, tx,
-                                   ty, alpha[i]));
+        t = 0;
+        for (int i = g0; i < g1; ++i) {
+          acc[i] = _mm_setzero_ps(), alpha[i] = _mm_set1_ps(1.0f);
+          for (int e = 0; e < taps; ++e, ++t) {
+            const float* p = base + (cy[t] - 1 - r0) * stride + (cx[t] - 1) * 3;
+            const float tx[4] = {wx[0][t], wx[1][t], wx[2][t], wx[3][t]};
+            const float ty[4] = {wy[0][t], wy[1][t], wy[2][t], wy[3][t]};
+            acc[i] = _mm_add_ps(
+                acc[i], tap_.combine([&](int a, int b) { return load3(p + b * stride + 3 * a); },
+                                     tx, ty, alpha[i]));
+          }
         }
       }
       float* o = at(i0, j);

@@ -214,7 +214,10 @@ struct CatmullRomTap {
       __m128 row = _mm_mul_ps(t[0], _mm_set1_ps(wx[0]));
       for (int a = 1; a < 4; ++a) row = madd(t[a], wx[a], row);
       cubic = madd(row, wy[b], cubic);
-      for (int a = 0; a < 4; ++a) lo4 = _mm_min_ps(lo4, t[a]), hi4 = _mm_max_ps(hi4, t[a]);
+      // Pairwise (a short dependency chain): the same least and greatest values, but for the
+      // sign of a zero, which their difference below does not see.
+      lo4 = _mm_min_ps(lo4, _mm_min_ps(_mm_min_ps(t[0], t[1]), _mm_min_ps(t[2], t[3])));
+      hi4 = _mm_max_ps(hi4, _mm_max_ps(_mm_max_ps(t[0], t[1]), _mm_max_ps(t[2], t[3])));
       if (b == 1 || b == 2) {
         const __m128 l = _mm_min_ps(t[1], t[2]), h = _mm_max_ps(t[1], t[2]);
         lo2 = b == 1 ? l : _mm_min_ps(lo2, l);
