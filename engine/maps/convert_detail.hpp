@@ -77,11 +77,16 @@ class RowResampler {
   // copyCoincidentGuardTexels), bit for bit the same rows whatever the window.
   virtual void fill(int y0, int y1, float* out, ProgressCounter& progress) = 0;
 };
+// Which paths fill the texels: All (the fast paths where they apply, the general one
+// elsewhere); for tests that compare them, General alone (no fast path, no separable block) or
+// Fast alone (texels no fast path fills are left as they were).
+enum class ResamplePaths { All, General, Fast };
 // src and dst (whose mappings the resampler keeps references to) and levels (a reference: its
 // contents may be replaced before a fill, with level 0 unchanged) must outlive it.
 std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
                                                const std::vector<SourceLevel>& levels,
                                                ResampleFilter filter, float mean,
-                                               const Mat3d& rotation);
+                                               const Mat3d& rotation,
+                                               ResamplePaths paths = ResamplePaths::All);
 
 }  // namespace occ::detail

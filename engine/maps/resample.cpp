@@ -35,6 +35,7 @@ using detail::load3;
 using detail::madd;
 using detail::Patch;
 using detail::ProgressCounter;
+using detail::ResamplePaths;
 using detail::samplesFor;
 using detail::separableRows;
 using detail::SourceLevel;
@@ -73,7 +74,7 @@ template <class SM, class DM, class Tap>
 class Resampler {
  public:
   Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int dstW, int dstH,
-            Tap tap, const Mat3d& rotation)
+            Tap tap, const Mat3d& rotation, ResamplePaths paths)
       : tap_(tap),
         sm_(sm),
         dm_(dm),
@@ -82,13 +83,14 @@ class Resampler {
         h_(dstH),
         period_(levels.front().wrap ? double(levels.front().w) : 0.0),
         rotation_(rotation),
-        rotated_(rotation != Mat3d(1.0)) {}
+        rotated_(rotation != Mat3d(1.0)),
+        paths_(paths) {}
 
   // The rows whose mapping is separable (none without the fast paths, none from a rotated
   // source).
   std::pair<int, int> separableBlock() const {
     if constexpr (!Tap::kFastPaths) return {0, 0};
-    if (rotated_) return {0, 0};
+    if (rotated_ || paths_ == ResamplePaths::General) return {0, 0};
     return separableRows(sm_, dm_);
   }
 
@@ -309,11 +311,13 @@ class Resampler {
     const double ev = std::max(glm::length(C), glm::length(C + D)) / nj;
     const Box bu = Box::of<Tap>(eu), bv = Box::of<Tap>(ev);
     const int ki = bu.k, kj = bv.k;
+    const bool fast = paths_ != ResamplePaths::General, fastOnly = paths_ == ResamplePaths::Fast;
     if constexpr (Tap::kFastPaths)
-      if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
+      if (fast && ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
     if constexpr (Tap::kShrinkBox) {
       const Box fu = Box::of<BilinearTap>(eu), fv = Box::of<BilinearTap>(ev);
-      if (sharpInside(lv, i0, j0, ni, nj, p, bu, bv, fu, fv)) return true;
+      if (fast && sharpInside(lv, i0, j0, ni, nj, p, bu, bv, fu, fv)) return true;
+      if (fastOnly) return true;
       for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
         float* o = at(i0, j);
         for (int i = 0; i < ni; ++i, o += 3)
@@ -321,7 +325,7 @@ class Resampler {
                                [&](double u, double v) { return p.at(u, v); }));
       }
     } else {
-      if (p.quadratic) return false;
+      if (p.quadratic || fastOnly) return fastOnly;
       // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
       // tap per sample, which wraps and clamps.
       const float norm = 1.0f / float(ki * kj);
@@ -561,6 +565,7 @@ class Resampler {
   // the level and sample count as above; across a seam level 0 with the count from the ratio of
   // the texel's solid angle to the source texel's under its centre.
   void exactTexel(int i, int j) {
+    if (paths_ == ResamplePaths::Fast) return;
     const double x = i + 0.5, y = j + 0.5;
     const Vec2d pc = exact(x, y);
     const Vec2d di = exact(x + 0.25, y, pc) - exact(x - 0.25, y, pc);
@@ -612,6 +617,7 @@ class Resampler {
   double period_;   // source texels per turn of a wrapping source, else 0
   Mat3d rotation_;  // the result's direction -> the source's (convert's sourceRotation)
   bool rotated_;
+  ResamplePaths paths_;
   float* out_ = nullptr;  // the window's rows [wy0_, wy1_)
   int wy0_ = 0, wy1_ = 0;
   std::optional<Filter1D> fx_, fy_;  // the separable block's, once made
@@ -647,8 +653,8 @@ template <class SM, class DM, class Tap>
 class RowResamplerOf final : public RowResampler {
  public:
   RowResamplerOf(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int w, int h,
-                 Tap tap, const Mat3d& rotation)
-      : r_(sm, dm, levels, w, h, tap, rotation) {}
+                 Tap tap, const Mat3d& rotation, ResamplePaths paths)
+      : r_(sm, dm, levels, w, h, tap, rotation, paths) {}
   std::pair<int, int> separableBlock() const override { return r_.separableBlock(); }
   void fill(int y0, int y1, float* out, ProgressCounter& progress) override {
     r_.run(y0, y1, out, progress);
@@ -663,14 +669,14 @@ class RowResamplerOf final : public RowResampler {
 std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
                                                const std::vector<SourceLevel>& levels,
                                                ResampleFilter filter, float mean,
-                                               const Mat3d& rotation) {
+                                               const Mat3d& rotation, ResamplePaths paths) {
   return src.visit([&](const auto& sm) {
     return dst.visit([&](const auto& dm) -> std::unique_ptr<RowResampler> {
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
       auto make = [&](auto tap) -> std::unique_ptr<RowResampler> {
-        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(sm, dm, levels, dst.width(),
-                                                                       dst.height(), tap, rotation);
+        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(
+            sm, dm, levels, dst.width(), dst.height(), tap, rotation, paths);
       };
       if (filter == ResampleFilter::CatmullRom) return make(CatmullRomTap{mean});
       return make(BilinearTap{});

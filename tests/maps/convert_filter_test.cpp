@@ -4,6 +4,8 @@
 // no dark halo, its energy kept) and the total radiance. Every filter, at the default delta and
 // at 1 / sqrt 2 of it (twice the texels), to cross and octahedral.
 #include "engine/maps/convert.hpp"
+#include "engine/maps/convert_detail.hpp"
+#include "engine/maps/resample_source.hpp"
 #include "tests/maps/maps_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +13,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
+#include <vector>
 
 namespace occ {
 namespace {
@@ -162,6 +167,83 @@ TEST(ConvertFilter, DiscsOfEveryBrightnessKeepTheirEnergy) {
       EXPECT_NEAR(total, 1.0, 0.005) << c.name() << " disc " << value;
       EXPECT_GE(lo, 1.0f - 1e-6f) << c.name() << " disc " << value;
     }
+  }
+}
+
+// The resampler's fast paths for catmull-rom (resample.cpp: sharpInside) compute the texels
+// they fill as the general path does (sharpTexel, the filter's definition), bit for bit by
+// construction: the same positions in double, the same float operations in the same order.
+// Checked on a source with what the filter treats apart (waves 3 texels long, an HDR step, a
+// sun far above half's range, a bulb near a pole whose range of about 30 means is within the
+// fade: the clamp, alpha 1, 0 and between, the box blend), to every layout at the default delta,
+// the source's and 2.5 times it (several shrunk-box taps a texel), from a latlong source (taps
+// wrapping over the seam and the poles, its polar levels) and from a cross with its guard band, and
+// from a rotated source. Bound: 1e-6 of the texel's value (float rounding, if a compiler fused some
+// multiply-adds and not others); measured: every texel identical. The fast path must fill most
+// texels (else it is not what is measured).
+TEST(ConvertFilter, CatmullRomFastPathsAreTheGeneralPath) {
+  const Vec3d n = glm::normalize(Vec3d(0.2, 1.0, 0.3));
+  const Vec3d bulb = glm::normalize(Vec3d(0.05, 1.0, 0.08));
+  const auto waves = test::detailed(3 * kTwoPi / kW);
+  const auto radiance = [&](const Vec3d& d) {
+    Vec3d v = waves(d) * (glm::dot(d, n) > 0 ? 50.0 : 0.01);
+    v += disc(d, 1.5 * kTwoPi / kW, 1e5) - Vec3d(1.0);
+    if (std::acos(std::clamp(glm::dot(d, bulb), -1.0, 1.0)) < 2.5 * kTwoPi / kW) v += Vec3d(1e3);
+    return v;
+  };
+  const EnvMap ll = latlong(radiance);
+  const EnvMap cross = convert(ll, Layout::fromDelta(LayoutKind::Cross, kTwoPi / kW, kRenderGuard));
+  const Mat3d tilt = horizonRotation(0.3, 0.2);
+  struct Source {
+    const EnvMap* map;
+    Mat3d rotation;
+    const char* name;
+  };
+  for (const Source& s : {Source{&ll, Mat3d(1.0), "latlong"}, Source{&cross, Mat3d(1.0), "cross"},
+                          Source{&ll, tilt, "latlong rotated"}}) {
+    const detail::RipLevels rip =
+        s.map->layout.kind() == LayoutKind::LatLong
+            ? detail::latlongRipLevels(*s.map, nullptr, 0)
+            : detail::RipLevels{
+                  {},
+                  {detail::SourceLevel{s.map->rgb.data(), s.map->rgb.data(), s.map->width(),
+                                       s.map->height(), s.map->height(),
+                                       std::size_t(s.map->width()) * 3}}};
+    const float mean = detail::sourceMean(*s.map);
+    for (const LayoutKind k : {LayoutKind::Cross, LayoutKind::CrossEA, LayoutKind::Clover,
+                               LayoutKind::Octahedral, LayoutKind::Cube, LayoutKind::LatLong})
+      for (const double scale : {1 / std::sqrt(2.0), 1.0, 2.5}) {
+        const Layout dst = Layout::fromDelta(k, scale * kTwoPi / kW);
+        auto fill = [&](detail::ResamplePaths paths, float init) {
+          std::vector<float> out(std::size_t(dst.texelCount()) * 3, init);
+          const auto r = detail::makeRowResampler(
+              s.map->layout, dst, rip.levels, ResampleFilter::CatmullRom, mean, s.rotation, paths);
+          const ProgressFn none;
+          detail::ProgressCounter counter(none, 1);
+          r->fill(0, dst.height(), out.data(), counter);
+          return out;
+        };
+        const std::vector<float> general = fill(detail::ResamplePaths::General, 0.0f);
+        const std::vector<float> fast =
+            fill(detail::ResamplePaths::Fast, std::numeric_limits<float>::quiet_NaN());
+        std::size_t filled = 0, identical = 0;
+        double worst = 0;
+        for (std::size_t t = 0; t < general.size(); t += 3) {
+          if (std::isnan(fast[t])) continue;
+          ++filled;
+          identical += std::memcmp(&fast[t], &general[t], 3 * sizeof(float)) == 0;
+          for (std::size_t c = t; c < t + 3; ++c)
+            worst = std::max(worst, std::abs(double(fast[c]) - general[c]) /
+                                        std::max(std::abs(double(general[c])), 1e-30));
+        }
+        const std::string name = std::string(s.name) + " -> " + std::string(layoutName(k)) +
+                                 " delta x " + std::to_string(scale);
+        const std::size_t texels = general.size() / 3;
+        std::printf("  %-40s fast %7zu of %7zu texels, %7zu identical, worst %.3g\n", name.c_str(),
+                    filled, texels, identical, worst);
+        EXPECT_GT(filled, texels / 2) << name;
+        EXPECT_LE(worst, 1e-6) << name;
+      }
   }
 }
 
