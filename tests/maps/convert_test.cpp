@@ -264,9 +264,17 @@ TEST(Convert, TilesAreTheFilterWithinTheMappingTolerance) {
           ++checked;
         }
       EXPECT_GT(checked, 10000) << layoutName(k) << " " << resampleFilterName(f);
-      // catmull-rom measured 0.0147 cross, 0.0913 clover, 0.0652 octahedral, 0.0388 cube: above
-      // the tolerance's 0.053 on clover and octahedral, not explained yet (a tile's box, from its
-      // corners' extent, may take 2 x 2 shrunk-box taps where this definition's texel takes one).
+      // catmull-rom measured 0.0147 cross, 0.0913 clover, 0.0652 octahedral, 0.0388 cube, above
+      // the tolerance's 0.053 for two reasons (every such texel here takes one tap, at its
+      // centre, in both). Clover and octahedral: every texel above 0.05 lies on the diagonals
+      // |a| = |b| of a square, where the mapping has a kink; a tile across it can pass the test
+      // at its checked points and still miss elsewhere (clover's texel (207, 209): its 16, 8
+      // and 4 tiles' bilinear maps miss its centre by 0.09, 0.08, 0.06 texels). Cube (and a
+      // few texels of each): the clamp to the 2 x 2 texels' range jumps where a tap crosses a
+      // cell edge and the cubic overshoots that range, so a shift within the tolerance across
+      // an edge moves the value by up to the overshoot (with kTolerance at 0.002 the others
+      // fall tenfold, to 0.014 clover, 0.013 octahedral, and cube stays at 0.0388, each such
+      // texel's tap within 0.002 texels of a cell edge).
       EXPECT_LT(worst, f == ResampleFilter::Box ? 0.053 : 0.1) << layoutName(k) << " " << resampleFilterName(f);
       std::printf("  %-12s %-10s worst %.4f over %d texels\n", resampleFilterName(f),
                   std::string(layoutName(k)).c_str(), worst, checked);
