@@ -53,10 +53,15 @@ constexpr int kMaxSamplesExact = 8;
 // Each destination texel averages a ki x kj grid of bilinear source taps spread over its
 // footprint, with samples at most one source texel apart (and at least 2 x 2): a box filter over
 // the footprint of the bilinearly reconstructed source, which is antialiased and keeps the
-// solid-angle-weighted mean (the partition of unity of the bilinear weights). A single sharper
-// tap (clamped Catmull-Rom) where the texel is no larger than the source's was tried and dropped:
-// it is not an integral over the footprint and lost 0.6-1.4 % of the energy of a small sun
-// (tests/maps/convert_test.cpp, Energy...).
+// solid-angle-weighted mean (the partition of unity of the bilinear weights). The sharp filter
+// (Tap::kShrinkBox, CatmullRomTap) averages clamped cubic taps over a shrunk box instead, blended
+// with that box filter's texel where the taps' range is large (sharpTexel).
+//
+// Each filter has one definition, the general path (a tap per sample, which wraps and clamps:
+// Tap::at, sharpTexel), and fast paths for the common tiles that compute the same texels:
+// bilinear's interpolatedInside and separable (float lanes and exact 1-D weights: the same
+// filter to float rounding of the positions), catmull-rom's sharpInside (bit for bit;
+// ResamplePaths lets tests compare them).
 //
 // Where the samples land in the source is the costly part (a direction per sample, then atan2
 // and square roots). Within a tile the map destination pixel -> source pixel is smooth, except

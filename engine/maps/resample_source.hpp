@@ -167,7 +167,7 @@ struct Float4 {
 };
 
 struct CatmullRomTap {
-  static constexpr bool kFastPaths = false;
+  static constexpr bool kFastPaths = false;  // not bilinear's: its own (Resampler::sharpInside)
   static constexpr bool kShrinkBox = true;
   static constexpr float kSharpRange = 16.0f, kBilinearRange = 64.0f;
   // The box over the footprint of `extent` source texels, shrunk by the cubic's own width (one
