@@ -26,10 +26,11 @@ namespace {
 
 using detail::bilinearPatch;
 using detail::BilinearTap;
+using detail::blendRows;
+using detail::blendWithBox;
 using detail::Box;
 using detail::Filter1D;
 using detail::filter1D;
-using detail::Float4;
 using detail::kMaxSamples;
 using detail::load3;
 using detail::madd;
@@ -58,10 +59,9 @@ constexpr int kMaxSamplesExact = 8;
 // with that box filter's texel where the taps' range is large (sharpTexel).
 //
 // Each filter has one definition, the general path (a tap per sample, which wraps and clamps:
-// Tap::at, sharpTexel), and fast paths for the common tiles that compute the same texels:
-// bilinear's interpolatedInside and separable (float lanes and exact 1-D weights: the same
-// filter to float rounding of the positions), catmull-rom's sharpInside (bit for bit;
-// ResamplePaths lets tests compare them).
+// Tap::at, sharpTexel), and fast paths for common tiles with the same texels: bilinear's
+// interpolatedInside and separable (to float rounding of the positions), catmull-rom's
+// sharpInside (bit for bit; ResamplePaths lets tests compare them).
 //
 // Where the samples land in the source is the costly part (a direction per sample, then atan2
 // and square roots). Within a tile the map destination pixel -> source pixel is smooth, except
@@ -178,33 +178,6 @@ class Resampler {
       }
       progress.add(std::int64_t(r.size()) * w_);
     });
-  }
-
-  // The source rows that destination row jj of a separable block reaches, blended by its
-  // weights into `row` (the source's width): rows beyond a pole are the rows on the far side,
-  // half a turn round (SourceLevel::texel).
-  static void blendRows(const SourceLevel& s, const Filter1D& fy, int jj, float* row) {
-    const Filter1D::Taps& t = fy.taps[std::size_t(jj)];
-    const std::size_t n = std::size_t(s.w) * 3;
-    for (int b = 0; b < t.n; ++b) {
-      int j = t.first + b;
-      std::size_t shift = 0;
-      if (s.wrap && (j < 0 || j >= s.h)) {
-        j = j < 0 ? -1 - j : 2 * s.h - 1 - j;
-        shift = std::size_t(s.w / 2) * 3;
-      }
-      const float* src = s.row(std::clamp(j, 0, s.h - 1));
-      const float w = fy.weights[t.offset + std::size_t(b)];
-      // row[k] (+)= w * src[(k + shift) mod n], in the two runs the shift makes.
-      auto apply = [&](float* o, const float* in, std::size_t len) {
-        if (b == 0)
-          for (std::size_t k = 0; k < len; ++k) o[k] = w * in[k];
-        else
-          for (std::size_t k = 0; k < len; ++k) o[k] += w * in[k];
-      };
-      apply(row, src + shift, n - shift);
-      apply(row + (n - shift), src, shift);
-    }
   }
 
   // The identity rotation leaves every direction as it is, to the last bit (1 x + 0 y + 0 z).
@@ -359,27 +332,8 @@ class Resampler {
   // nodes' box, which the tile test has checked against the exact mapping), so a box check
   // replaces the per-tap wrap, clamp and border tests, and tap offsets are counted from the
   // box's first row. Returns false (nothing written) otherwise.
-  // The box the samples of a patch over [0, 1]^2 lie in: a bilinear patch's within its corners'
-  // bounding box, a biquadratic one's within a texel of its nodes' (the tile test has checked it
-  // against the exact mapping); m, the margin, also covers the float rounding of positions.
-  struct SampleBox {
-    double x0, x1, y0, y1, m;
-  };
-  static SampleBox sampleBox(const Patch& pa) {
-    SampleBox r{pa.node[0][0].x, pa.node[0][0].x, pa.node[0][0].y, pa.node[0][0].y,
-                pa.quadratic ? 1.0 : 0.01};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        if (!pa.quadratic && (a == 1 || b == 1)) continue;
-        const Vec2d& p = pa.node[a][b];
-        r.x0 = std::min(r.x0, p.x), r.x1 = std::max(r.x1, p.x), r.y0 = std::min(r.y0, p.y),
-        r.y1 = std::max(r.y1, p.y);
-      }
-    return r;
-  }
-
   bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa) {
-    const auto [x0, x1, y0, y1, m] = sampleBox(pa);
+    const auto [x0, x1, y0, y1, m] = pa.sampleBox();
     // Tap cells [floor(c - 0.5), +1]; the 4-float load of a cell's right texel reads one float
     // of the texel after it, so x stays 2 texels from the right border.
     if (!(x0 >= 0.5 + m && x1 < lv.w - 2.5 - m && y0 >= 0.5 + m && y1 < lv.h - 1.5 - m))
@@ -465,26 +419,6 @@ class Resampler {
     return blendWithBox(lv, acc, alpha, su.k * sv.k, fu, fv, i, j, ni, nj, pos);
   }
 
-  // The sharp taps' sum `acc` (of `taps` taps) as a texel: their mean where alpha is 1, else
-  // blended with the box filter's texel.
-  template <class Pos>
-  static __m128 blendWithBox(const SourceLevel& lv, __m128 acc, __m128 alpha, int taps,
-                             const Box& fu, const Box& fv, int i, int j, int ni, int nj,
-                             const Pos& pos) {
-    acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(taps)));
-    if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
-    __m128 box = _mm_setzero_ps();
-    for (int b = 0; b < fv.k; ++b) {
-      const double v = fv.at<BilinearTap>(j, b, nj);
-      for (int a = 0; a < fu.k; ++a) {
-        const Vec2d q = pos(fu.at<BilinearTap>(i, a, ni), v);
-        box = _mm_add_ps(box, tap(lv, float(q.x), float(q.y)));
-      }
-    }
-    box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
-    return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
-  }
-
   // sharpTexel over a tile whose every cubic tap lies inside the rows and columns the level
   // stores (one check of the patch's sample box instead of each tap's), with the same values
   // to the last bit: positions in double as Patch::at computes them (its row once per sample
@@ -493,7 +427,7 @@ class Resampler {
   // read at offsets from the box's first row. Returns false (nothing written) otherwise.
   bool sharpInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa,
                    const Box& su, const Box& sv, const Box& fu, const Box& fv) const {
-    const auto [x0, x1, y0, y1, m] = sampleBox(pa);
+    const auto [x0, x1, y0, y1, m] = pa.sampleBox();
     // Cells [floor(c - 0.5) - 1, +2], as CatmullRomTap::at's test for its 4-float loads.
     if (!(x0 >= 1.5 + m && x1 < lv.w - 2.5 - m && y0 >= 1.5 + m && y1 < lv.h - 1.5 - m))
       return false;
@@ -505,13 +439,9 @@ class Resampler {
     std::array<double, kTile * kMaxSamples> us;  // u of sample a of texel i: [i * su.k + a]
     for (int i = 0; i < ni; ++i)
       for (int a = 0; a < su.k; ++a) us[std::size_t(i * su.k + a)] = su.at<Tap>(i, a, ni);
-    // The taps of `group` texels at a time (at least one: kMaxSamples^2 taps) find their cells
-    // together.
-    constexpr int kChunk = kMaxSamples * kMaxSamples;
-    const int group = std::max(1, kChunk / taps);
-    alignas(16) float px[kChunk], py[kChunk], wx[4][kChunk], wy[4][kChunk];
-    alignas(16) std::int32_t cx[kChunk], cy[kChunk];
-    const __m128 half = _mm_set1_ps(0.5f);
+    // The taps of `group` texels at a time (at least one: kBatch >= kMaxSamples^2 taps).
+    const int group = std::max(1, Tap::kBatch / taps);
+    alignas(16) float px[Tap::kBatch], py[Tap::kBatch];
     for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
       std::array<Vec2d, kMaxSamples> ra, rb, rc;  // Patch::row of each sample row
       for (int b = 0; b < sv.k; ++b)
@@ -531,31 +461,7 @@ class Resampler {
               px[t] = float(q.x), py[t] = float(q.y);
             }
         for (; t % 4 != 0; ++t) px[t] = px[0], py[t] = py[0];
-        // Cells and weights (cellOf: coordinates inside, so positive, truncation the floor).
-        for (t = 0; t < count; t += 4) {
-          const __m128 x = _mm_sub_ps(_mm_load_ps(px + t), half),
-                       y = _mm_sub_ps(_mm_load_ps(py + t), half);
-          const __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
-          _mm_store_si128(reinterpret_cast<__m128i*>(cx + t), ix);
-          _mm_store_si128(reinterpret_cast<__m128i*>(cy + t), iy);
-          Float4 w[4];
-          Tap::weights(Float4(_mm_sub_ps(x, _mm_cvtepi32_ps(ix))), w);
-          for (int k = 0; k < 4; ++k) _mm_store_ps(wx[k] + t, w[k].v);
-          Tap::weights(Float4(_mm_sub_ps(y, _mm_cvtepi32_ps(iy))), w);
-          for (int k = 0; k < 4; ++k) _mm_store_ps(wy[k] + t, w[k].v);
-        }
-        t = 0;
-        for (int i = g0; i < g1; ++i) {
-          acc[i] = _mm_setzero_ps(), alpha[i] = _mm_set1_ps(1.0f);
-          for (int e = 0; e < taps; ++e, ++t) {
-            const float* p = base + (cy[t] - 1 - r0) * stride + (cx[t] - 1) * 3;
-            const float tx[4] = {wx[0][t], wx[1][t], wx[2][t], wx[3][t]};
-            const float ty[4] = {wy[0][t], wy[1][t], wy[2][t], wy[3][t]};
-            acc[i] = _mm_add_ps(
-                acc[i], tap_.combine([&](int a, int b) { return load3(p + b * stride + 3 * a); },
-                                     tx, ty, alpha[i]));
-          }
-        }
+        tap_.sumInside(base, stride, r0, px, py, count, taps, acc + g0, alpha + g0);
       }
       float* o = at(i0, j);
       for (int i = 0; i < ni; ++i, o += 3)

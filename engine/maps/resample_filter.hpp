@@ -140,6 +140,23 @@ struct Patch {
     row(v, a, b, c);
     return a + (b + c * u) * u;
   }
+  // The box its samples over [0, 1]^2 lie in: a bilinear patch's within its corners' bounding
+  // box, a biquadratic one's within a texel of its nodes' (the tile test has checked it against
+  // the exact mapping); m, the margin, also covers the float rounding of positions.
+  struct SampleBox {
+    double x0, x1, y0, y1, m;
+  };
+  SampleBox sampleBox() const {
+    SampleBox r{node[0][0].x, node[0][0].x, node[0][0].y, node[0][0].y, quadratic ? 1.0 : 0.01};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        if (!quadratic && (a == 1 || b == 1)) continue;
+        const Vec2d& p = node[a][b];
+        r.x0 = std::min(r.x0, p.x), r.x1 = std::max(r.x1, p.x), r.y0 = std::min(r.y0, p.y),
+        r.y1 = std::max(r.y1, p.y);
+      }
+    return r;
+  }
   Patch onLevel(double xScale) const {  // the mapping is linear in x: move it onto a level
     Patch p = *this;
     for (auto& col : p.node)

@@ -62,6 +62,30 @@ RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratc
   return rip;
 }
 
+void blendRows(const SourceLevel& s, const Filter1D& fy, int jj, float* row) {
+  const Filter1D::Taps& t = fy.taps[std::size_t(jj)];
+  const std::size_t n = std::size_t(s.w) * 3;
+  for (int b = 0; b < t.n; ++b) {
+    int j = t.first + b;
+    std::size_t shift = 0;
+    if (s.wrap && (j < 0 || j >= s.h)) {
+      j = j < 0 ? -1 - j : 2 * s.h - 1 - j;
+      shift = std::size_t(s.w / 2) * 3;
+    }
+    const float* src = s.row(std::clamp(j, 0, s.h - 1));
+    const float w = fy.weights[t.offset + std::size_t(b)];
+    // row[k] (+)= w * src[(k + shift) mod n], in the two runs the shift makes.
+    auto apply = [&](float* o, const float* in, std::size_t len) {
+      if (b == 0)
+        for (std::size_t k = 0; k < len; ++k) o[k] = w * in[k];
+      else
+        for (std::size_t k = 0; k < len; ++k) o[k] += w * in[k];
+    };
+    apply(row, src + shift, n - shift);
+    apply(row + (n - shift), src, shift);
+  }
+}
+
 float sourceMean(const EnvMap& src) {
   double sum = 0;
   std::int64_t n = 0;

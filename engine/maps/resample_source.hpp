@@ -4,12 +4,14 @@
 #pragma once
 
 #include "engine/maps/env_map.hpp"
+#include "engine/maps/resample_filter.hpp"
 
 #include <immintrin.h>  // SSE (the x86-64 baseline): a texel tap in one register
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <vector>
@@ -201,6 +203,42 @@ struct CatmullRomTap {
     return combine([&](int a, int b) { return load3Safe(s.texel(i - 1 + a, j - 1 + b)); }, wx, wy,
                    alpha);
   }
+  // Taps inside a level (cells [1, w - 4] x [1, h - 3], rows r0 on stored from `base`, stride
+  // floats apart), `per` to a texel: the sum of taps [k * per, (k + 1) * per) into acc[k], with
+  // alpha[k] lowered from 1 over them. Their cells and weights four at a time in SSE lanes, each
+  // tap then as `at` computes it (cellOf's floor is a truncation for these positive
+  // coordinates): the same values bit for bit. px, py: count positions (a multiple of per, at
+  // most kBatch), then copies of the first up to a multiple of 4.
+  static constexpr int kBatch = kMaxSamples * kMaxSamples;
+  void sumInside(const float* base, std::ptrdiff_t stride, int r0, const float* px, const float* py,
+                 int count, int per, __m128* acc, __m128* alpha) const {
+    alignas(16) float wx[4][kBatch], wy[4][kBatch];
+    alignas(16) std::int32_t cx[kBatch], cy[kBatch];
+    const __m128 half = _mm_set1_ps(0.5f);
+    for (int t = 0; t < count; t += 4) {
+      const __m128 x = _mm_sub_ps(_mm_load_ps(px + t), half),
+                   y = _mm_sub_ps(_mm_load_ps(py + t), half);
+      const __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
+      _mm_store_si128(reinterpret_cast<__m128i*>(cx + t), ix);
+      _mm_store_si128(reinterpret_cast<__m128i*>(cy + t), iy);
+      Float4 w[4];
+      weights(Float4(_mm_sub_ps(x, _mm_cvtepi32_ps(ix))), w);
+      for (int k = 0; k < 4; ++k) _mm_store_ps(wx[k] + t, w[k].v);
+      weights(Float4(_mm_sub_ps(y, _mm_cvtepi32_ps(iy))), w);
+      for (int k = 0; k < 4; ++k) _mm_store_ps(wy[k] + t, w[k].v);
+    }
+    for (int t = 0, k = 0; t < count; ++k) {
+      acc[k] = _mm_setzero_ps(), alpha[k] = _mm_set1_ps(1.0f);
+      for (int e = 0; e < per; ++e, ++t) {
+        const float* p = base + (cy[t] - 1 - r0) * stride + (cx[t] - 1) * 3;
+        const float tx[4] = {wx[0][t], wx[1][t], wx[2][t], wx[3][t]};
+        const float ty[4] = {wy[0][t], wy[1][t], wy[2][t], wy[3][t]};
+        acc[k] = _mm_add_ps(
+            acc[k],
+            combine([&](int a, int b) { return load3(p + b * stride + 3 * a); }, tx, ty, alpha[k]));
+      }
+    }
+  }
   // The tap from its 4 x 4 texels, texel(a, b) at a - 1, b - 1 from the cell's first (at and
   // the resampler's fast path share it: the same sums in the same order).
   template <class Texel>
@@ -237,6 +275,25 @@ struct CatmullRomTap {
   }
 };
 
+// The sharp taps' sum `acc` (of `taps` taps) as a texel: their mean where alpha is 1, else
+// blended with the box filter's texel.
+template <class Pos>
+__m128 blendWithBox(const SourceLevel& lv, __m128 acc, __m128 alpha, int taps, const Box& fu,
+                    const Box& fv, int i, int j, int ni, int nj, const Pos& pos) {
+  acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(taps)));
+  if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
+  __m128 box = _mm_setzero_ps();
+  for (int b = 0; b < fv.k; ++b) {
+    const double v = fv.at<BilinearTap>(j, b, nj);
+    for (int a = 0; a < fu.k; ++a) {
+      const Vec2d q = pos(fu.at<BilinearTap>(i, a, ni), v);
+      box = _mm_add_ps(box, tap(lv, float(q.x), float(q.y)));
+    }
+  }
+  box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
+  return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
+}
+
 // The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
 // the one below (while that count is even and at least 32) and keeps the rows of the polar caps
 // where a destination texel can be more than about 1.5 * 2^l times wider than high in source
@@ -250,6 +307,11 @@ struct RipLevels {
 };
 
 RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratchFloats);
+
+// The source rows that destination row jj of a separable block (filtered by fy along y) reaches,
+// blended by its weights into `row` (the source's width): rows beyond a pole are the rows on the
+// far side, half a turn round (SourceLevel::texel).
+void blendRows(const SourceLevel& s, const Filter1D& fy, int jj, float* row);
 
 // The mean of the channels of every 16th texel of every 16th row (at least 1e-6; the scale
 // CatmullRomTap compares its ranges with).

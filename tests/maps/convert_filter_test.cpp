@@ -150,7 +150,10 @@ TEST(ConvertFilter, SmallHdrSunKeepsItsEnergyWithNoDarkHalo) {
 // (where catmull-rom has faded to the box filter); below that catmull-rom's clamp, which removes
 // the cubic's dark ring around so small a disc (3 source texels across), adds up to 1.8 % of
 // its energy at twice the texels (measured: 1.0175 at 3 x; 1.0000 at the source's delta, whose
-// taps fall on the source's texels), so there the bound is 2 %.
+// taps fall on the source's texels), so there the bound is 2 %. The gain is the 2 x 2 clamp's
+// in two dimensions (the ring lies in all-sky cells, clamped; part of the overshoot in cells
+// across the edge, kept; in one dimension they cancel): docs/measurements.md, "Resampling
+// filters", measures separable clamps that keep these discs within 0.6 % at some sharpness.
 TEST(ConvertFilter, DiscsOfEveryBrightnessKeepTheirEnergy) {
   const double radius = 1.5 * kTwoPi / kW;
   std::printf("  %-40s %9s %12s %12s\n", "case", "disc", "disc energy", "min/sky");
