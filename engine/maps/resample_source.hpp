@@ -1,6 +1,7 @@
 // The source side of the resampler (engine/maps/resample.cpp): the levels it samples (the source
-// image and, for a latlong source, copies box-filtered along x for the polar caps) and one
-// bilinear tap of a level in SSE lanes. Internal to the maps module.
+// image and, for a latlong source, copies box-filtered along x for the polar caps) and the taps
+// of a level in SSE lanes (bilinear; clamped Catmull-Rom, with its fast path's batch of taps and
+// its blend with the box filter). Internal to the maps module.
 #pragma once
 
 #include "engine/maps/env_map.hpp"
