@@ -26,13 +26,17 @@ namespace {
 
 using detail::bilinearPatch;
 using detail::BilinearTap;
+using detail::blendRows;
+using detail::blendWithBox;
 using detail::Box;
 using detail::Filter1D;
 using detail::filter1D;
+using detail::kMaxSamples;
 using detail::load3;
 using detail::madd;
 using detail::Patch;
 using detail::ProgressCounter;
+using detail::ResamplePaths;
 using detail::samplesFor;
 using detail::separableRows;
 using detail::SourceLevel;
@@ -50,10 +54,14 @@ constexpr int kMaxSamplesExact = 8;
 // Each destination texel averages a ki x kj grid of bilinear source taps spread over its
 // footprint, with samples at most one source texel apart (and at least 2 x 2): a box filter over
 // the footprint of the bilinearly reconstructed source, which is antialiased and keeps the
-// solid-angle-weighted mean (the partition of unity of the bilinear weights). A single sharper
-// tap (clamped Catmull-Rom) where the texel is no larger than the source's was tried and dropped:
-// it is not an integral over the footprint and lost 0.6-1.4 % of the energy of a small sun
-// (tests/maps/convert_test.cpp, Energy...).
+// solid-angle-weighted mean (the partition of unity of the bilinear weights). The sharp filter
+// (Tap::kShrinkBox, CatmullRomTap) averages clamped cubic taps over a shrunk box instead, blended
+// with that box filter's texel where the taps' range is large (sharpTexel).
+//
+// Each filter has one definition, the general path (a tap per sample, which wraps and clamps:
+// Tap::at, sharpTexel), and fast paths for common tiles with the same texels: bilinear's
+// interpolatedInside and separable (to float rounding of the positions), catmull-rom's
+// sharpInside (bit for bit; ResamplePaths lets tests compare them).
 //
 // Where the samples land in the source is the costly part (a direction per sample, then atan2
 // and square roots). Within a tile the map destination pixel -> source pixel is smooth, except
@@ -71,7 +79,7 @@ template <class SM, class DM, class Tap>
 class Resampler {
  public:
   Resampler(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int dstW, int dstH,
-            Tap tap, const Mat3d& rotation)
+            Tap tap, const Mat3d& rotation, ResamplePaths paths)
       : tap_(tap),
         sm_(sm),
         dm_(dm),
@@ -80,13 +88,14 @@ class Resampler {
         h_(dstH),
         period_(levels.front().wrap ? double(levels.front().w) : 0.0),
         rotation_(rotation),
-        rotated_(rotation != Mat3d(1.0)) {}
+        rotated_(rotation != Mat3d(1.0)),
+        paths_(paths) {}
 
   // The rows whose mapping is separable (none without the fast paths, none from a rotated
   // source).
   std::pair<int, int> separableBlock() const {
     if constexpr (!Tap::kFastPaths) return {0, 0};
-    if (rotated_) return {0, 0};
+    if (rotated_ || paths_ == ResamplePaths::General) return {0, 0};
     return separableRows(sm_, dm_);
   }
 
@@ -169,33 +178,6 @@ class Resampler {
       }
       progress.add(std::int64_t(r.size()) * w_);
     });
-  }
-
-  // The source rows that destination row jj of a separable block reaches, blended by its
-  // weights into `row` (the source's width): rows beyond a pole are the rows on the far side,
-  // half a turn round (SourceLevel::texel).
-  static void blendRows(const SourceLevel& s, const Filter1D& fy, int jj, float* row) {
-    const Filter1D::Taps& t = fy.taps[std::size_t(jj)];
-    const std::size_t n = std::size_t(s.w) * 3;
-    for (int b = 0; b < t.n; ++b) {
-      int j = t.first + b;
-      std::size_t shift = 0;
-      if (s.wrap && (j < 0 || j >= s.h)) {
-        j = j < 0 ? -1 - j : 2 * s.h - 1 - j;
-        shift = std::size_t(s.w / 2) * 3;
-      }
-      const float* src = s.row(std::clamp(j, 0, s.h - 1));
-      const float w = fy.weights[t.offset + std::size_t(b)];
-      // row[k] (+)= w * src[(k + shift) mod n], in the two runs the shift makes.
-      auto apply = [&](float* o, const float* in, std::size_t len) {
-        if (b == 0)
-          for (std::size_t k = 0; k < len; ++k) o[k] = w * in[k];
-        else
-          for (std::size_t k = 0; k < len; ++k) o[k] += w * in[k];
-      };
-      apply(row, src + shift, n - shift);
-      apply(row + (n - shift), src, shift);
-    }
   }
 
   // The identity rotation leaves every direction as it is, to the last bit (1 x + 0 y + 0 z).
@@ -307,10 +289,13 @@ class Resampler {
     const double ev = std::max(glm::length(C), glm::length(C + D)) / nj;
     const Box bu = Box::of<Tap>(eu), bv = Box::of<Tap>(ev);
     const int ki = bu.k, kj = bv.k;
+    const bool fast = paths_ != ResamplePaths::General, fastOnly = paths_ == ResamplePaths::Fast;
     if constexpr (Tap::kFastPaths)
-      if (ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
+      if (fast && ki == 2 && kj == 2 && interpolatedInside(lv, i0, j0, ni, nj, p)) return true;
     if constexpr (Tap::kShrinkBox) {
       const Box fu = Box::of<BilinearTap>(eu), fv = Box::of<BilinearTap>(ev);
+      if (fast && sharpInside(lv, i0, j0, ni, nj, p, bu, bv, fu, fv)) return true;
+      if (fastOnly) return true;
       for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
         float* o = at(i0, j);
         for (int i = 0; i < ni; ++i, o += 3)
@@ -318,7 +303,7 @@ class Resampler {
                                [&](double u, double v) { return p.at(u, v); }));
       }
     } else {
-      if (p.quadratic) return false;
+      if (p.quadratic || fastOnly) return fastOnly;
       // Elsewhere (a border, latlong's seam or a pole within reach, or more samples a texel): a
       // tap per sample, which wraps and clamps.
       const float norm = 1.0f / float(ki * kj);
@@ -348,18 +333,9 @@ class Resampler {
   // replaces the per-tap wrap, clamp and border tests, and tap offsets are counted from the
   // box's first row. Returns false (nothing written) otherwise.
   bool interpolatedInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa) {
-    double x0 = pa.node[0][0].x, x1 = x0, y0 = pa.node[0][0].y, y1 = y0;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        if (!pa.quadratic && (a == 1 || b == 1)) continue;
-        const Vec2d& p = pa.node[a][b];
-        x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y),
-        y1 = std::max(y1, p.y);
-      }
+    const auto [x0, x1, y0, y1, m] = pa.sampleBox();
     // Tap cells [floor(c - 0.5), +1]; the 4-float load of a cell's right texel reads one float
-    // of the texel after it, so x stays 2 texels from the right border. The margin covers the
-    // float rounding of the interpolation (and a biquadratic patch's bulge).
-    const double m = pa.quadratic ? 1.0 : 0.01;
+    // of the texel after it, so x stays 2 texels from the right border.
     if (!(x0 >= 0.5 + m && x1 < lv.w - 2.5 - m && y0 >= 0.5 + m && y1 < lv.h - 1.5 - m))
       return false;
     const int r0 = int(y0 - 0.5 - m), r1 = int(y1 - 0.5 + m) + 1;
@@ -427,7 +403,8 @@ class Resampler {
   // box (su x sv), where they are all sharp (alpha 1, per channel: Tap::at lowers alpha where
   // the taps' range is large); elsewhere blended by alpha with the box filter's texel over the
   // whole footprint (fu x fv bilinear taps), which keeps a sun's energy. pos(u, v): the level
-  // pixel coordinates at (u, v), texel i of ni (j of nj) spanning [i, i + 1) / ni.
+  // pixel coordinates at (u, v), texel i of ni (j of nj) spanning [i, i + 1) / ni. This is the
+  // filter's definition; sharpInside computes the same values faster where it can.
   template <class Pos>
   __m128 sharpTexel(const SourceLevel& lv, const Box& su, const Box& sv, const Box& fu,
                     const Box& fv, int i, int j, int ni, int nj, const Pos& pos) const {
@@ -439,18 +416,59 @@ class Resampler {
         acc = _mm_add_ps(acc, tap_.at(lv, float(q.x), float(q.y), alpha));
       }
     }
-    acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(su.k * sv.k)));
-    if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
-    __m128 box = _mm_setzero_ps();
-    for (int b = 0; b < fv.k; ++b) {
-      const double v = fv.at<BilinearTap>(j, b, nj);
-      for (int a = 0; a < fu.k; ++a) {
-        const Vec2d q = pos(fu.at<BilinearTap>(i, a, ni), v);
-        box = _mm_add_ps(box, tap(lv, float(q.x), float(q.y)));
+    return blendWithBox(lv, acc, alpha, su.k * sv.k, fu, fv, i, j, ni, nj, pos);
+  }
+
+  // sharpTexel over a tile whose every cubic tap lies inside the rows and columns the level
+  // stores (one check of the patch's sample box instead of each tap's), with the same values
+  // to the last bit: positions in double as Patch::at computes them (its row once per sample
+  // row, not per sample), then as in CatmullRomTap::at, with the cells' fractions and weights
+  // four taps at a time in SSE lanes (the same float operations) and the 16 texels of a tap
+  // read at offsets from the box's first row. Returns false (nothing written) otherwise.
+  bool sharpInside(const SourceLevel& lv, int i0, int j0, int ni, int nj, const Patch& pa,
+                   const Box& su, const Box& sv, const Box& fu, const Box& fv) const {
+    const auto [x0, x1, y0, y1, m] = pa.sampleBox();
+    // Cells [floor(c - 0.5) - 1, +2], as CatmullRomTap::at's test for its 4-float loads.
+    if (!(x0 >= 1.5 + m && x1 < lv.w - 2.5 - m && y0 >= 1.5 + m && y1 < lv.h - 1.5 - m))
+      return false;
+    const int r0 = int(y0 - 0.5 - m) - 1, r1 = int(y1 - 0.5 + m) + 2;
+    if (!lv.holdsRows(r0, r1)) return false;
+    const float* base = lv.row(r0);  // rows r0 .. r1 follow each other (one cap, or all)
+    const std::ptrdiff_t stride = std::ptrdiff_t(lv.stride);
+    const int taps = su.k * sv.k;                // a texel's
+    std::array<double, kTile * kMaxSamples> us;  // u of sample a of texel i: [i * su.k + a]
+    for (int i = 0; i < ni; ++i)
+      for (int a = 0; a < su.k; ++a) us[std::size_t(i * su.k + a)] = su.at<Tap>(i, a, ni);
+    // The taps of `group` texels at a time (at least one: kBatch >= kMaxSamples^2 taps).
+    const int group = std::max(1, Tap::kBatch / taps);
+    alignas(16) float px[Tap::kBatch], py[Tap::kBatch];
+    for (int j = std::max(j0, wy0_); j < std::min(j0 + nj, wy1_); ++j) {
+      std::array<Vec2d, kMaxSamples> ra, rb, rc;  // Patch::row of each sample row
+      for (int b = 0; b < sv.k; ++b)
+        pa.row(sv.at<Tap>(j - j0, b, nj), ra[std::size_t(b)], rb[std::size_t(b)],
+               rc[std::size_t(b)]);
+      __m128 acc[kTile], alpha[kTile];
+      for (int g0 = 0; g0 < ni; g0 += group) {
+        const int g1 = std::min(ni, g0 + group), count = (g1 - g0) * taps;
+        // Positions: sample (a, b) of each texel, b-major as in sharpTexel.
+        int t = 0;
+        for (int i = g0; i < g1; ++i)
+          for (int b = 0; b < sv.k; ++b)
+            for (int a = 0; a < su.k; ++a, ++t) {
+              const double u = us[std::size_t(i * su.k + a)];
+              const Vec2d q =
+                  ra[std::size_t(b)] + (rb[std::size_t(b)] + rc[std::size_t(b)] * u) * u;
+              px[t] = float(q.x), py[t] = float(q.y);
+            }
+        for (; t % 4 != 0; ++t) px[t] = px[0], py[t] = py[0];
+        tap_.sumInside(base, stride, r0, px, py, count, taps, acc + g0, alpha + g0);
       }
+      float* o = at(i0, j);
+      for (int i = 0; i < ni; ++i, o += 3)
+        store3(o, blendWithBox(lv, acc[i], alpha[i], taps, fu, fv, i, j - j0, ni, nj,
+                               [&](double u, double v) { return pa.at(u, v); }));
     }
-    box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
-    return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
+    return true;
   }
 
   // A texel where the mapping is not smooth (a seam crosses it, or it is close to a pole):
@@ -458,6 +476,7 @@ class Resampler {
   // the level and sample count as above; across a seam level 0 with the count from the ratio of
   // the texel's solid angle to the source texel's under its centre.
   void exactTexel(int i, int j) {
+    if (paths_ == ResamplePaths::Fast) return;
     const double x = i + 0.5, y = j + 0.5;
     const Vec2d pc = exact(x, y);
     const Vec2d di = exact(x + 0.25, y, pc) - exact(x - 0.25, y, pc);
@@ -509,6 +528,7 @@ class Resampler {
   double period_;   // source texels per turn of a wrapping source, else 0
   Mat3d rotation_;  // the result's direction -> the source's (convert's sourceRotation)
   bool rotated_;
+  ResamplePaths paths_;
   float* out_ = nullptr;  // the window's rows [wy0_, wy1_)
   int wy0_ = 0, wy1_ = 0;
   std::optional<Filter1D> fx_, fy_;  // the separable block's, once made
@@ -544,8 +564,8 @@ template <class SM, class DM, class Tap>
 class RowResamplerOf final : public RowResampler {
  public:
   RowResamplerOf(const SM& sm, const DM& dm, const std::vector<SourceLevel>& levels, int w, int h,
-                 Tap tap, const Mat3d& rotation)
-      : r_(sm, dm, levels, w, h, tap, rotation) {}
+                 Tap tap, const Mat3d& rotation, ResamplePaths paths)
+      : r_(sm, dm, levels, w, h, tap, rotation, paths) {}
   std::pair<int, int> separableBlock() const override { return r_.separableBlock(); }
   void fill(int y0, int y1, float* out, ProgressCounter& progress) override {
     r_.run(y0, y1, out, progress);
@@ -560,14 +580,14 @@ class RowResamplerOf final : public RowResampler {
 std::unique_ptr<RowResampler> makeRowResampler(const Layout& src, const Layout& dst,
                                                const std::vector<SourceLevel>& levels,
                                                ResampleFilter filter, float mean,
-                                               const Mat3d& rotation) {
+                                               const Mat3d& rotation, ResamplePaths paths) {
   return src.visit([&](const auto& sm) {
     return dst.visit([&](const auto& dm) -> std::unique_ptr<RowResampler> {
       using SM = std::decay_t<decltype(sm)>;
       using DM = std::decay_t<decltype(dm)>;
       auto make = [&](auto tap) -> std::unique_ptr<RowResampler> {
-        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(sm, dm, levels, dst.width(),
-                                                                       dst.height(), tap, rotation);
+        return std::make_unique<RowResamplerOf<SM, DM, decltype(tap)>>(
+            sm, dm, levels, dst.width(), dst.height(), tap, rotation, paths);
       };
       if (filter == ResampleFilter::CatmullRom) return make(CatmullRomTap{mean});
       return make(BilinearTap{});

@@ -1,15 +1,18 @@
 // The source side of the resampler (engine/maps/resample.cpp): the levels it samples (the source
-// image and, for a latlong source, copies box-filtered along x for the polar caps) and one
-// bilinear tap of a level in SSE lanes. Internal to the maps module.
+// image and, for a latlong source, copies box-filtered along x for the polar caps) and the taps
+// of a level in SSE lanes (bilinear; clamped Catmull-Rom, with its fast path's batch of taps and
+// its blend with the box filter). Internal to the maps module.
 #pragma once
 
 #include "engine/maps/env_map.hpp"
+#include "engine/maps/resample_filter.hpp"
 
 #include <immintrin.h>  // SSE (the x86-64 baseline): a texel tap in one register
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <vector>
@@ -152,8 +155,22 @@ struct BilinearTap {
   __m128 at(const SourceLevel& s, float px, float py) const { return tap(s, px, py); }
 };
 
+// Four floats in SSE lanes with the arithmetic of a float, so that one template computes the
+// same values (to the last bit: the same IEEE operations in the same order) for one fraction
+// or four.
+struct Float4 {
+  __m128 v;
+  Float4() = default;
+  explicit Float4(float f) : v(_mm_set1_ps(f)) {}
+  explicit Float4(__m128 x) : v(x) {}
+  friend Float4 operator+(Float4 a, Float4 b) { return Float4(_mm_add_ps(a.v, b.v)); }
+  friend Float4 operator-(Float4 a, Float4 b) { return Float4(_mm_sub_ps(a.v, b.v)); }
+  friend Float4 operator*(Float4 a, Float4 b) { return Float4(_mm_mul_ps(a.v, b.v)); }
+  friend Float4 operator-(Float4 a) { return Float4(_mm_xor_ps(a.v, _mm_set1_ps(-0.0f))); }
+};
+
 struct CatmullRomTap {
-  static constexpr bool kFastPaths = false;
+  static constexpr bool kFastPaths = false;  // not bilinear's: its own (Resampler::sharpInside)
   static constexpr bool kShrinkBox = true;
   static constexpr float kSharpRange = 16.0f, kBilinearRange = 64.0f;
   // The box over the footprint of `extent` source texels, shrunk by the cubic's own width (one
@@ -161,13 +178,15 @@ struct CatmullRomTap {
   // none (one tap at the texel's centre) where the texel is no larger than the source's.
   static double boxWidth(double extent) { return std::sqrt(std::max(extent * extent - 1.0, 0.0)); }
   float mean = 1.0f;  // the source's mean radiance (sourceMean), > 0
-  // The weights of the texels at -1, 0, 1, 2 from the cell's first, at fraction t.
-  static void weights(float t, float w[4]) {
-    const float t2 = t * t, t3 = t2 * t;
-    w[0] = 0.5f * (-t3 + 2 * t2 - t);
-    w[1] = 0.5f * (3 * t3 - 5 * t2) + 1;
-    w[2] = 0.5f * (-3 * t3 + 4 * t2 + t);
-    w[3] = 0.5f * (t3 - t2);
+  // The weights of the texels at -1, 0, 1, 2 from the cell's first, at fraction t (a float, or
+  // four in a Float4).
+  template <class F>
+  static void weights(F t, F w[4]) {
+    const F t2 = t * t, t3 = t2 * t;
+    w[0] = F(0.5f) * (-t3 + F(2.0f) * t2 - t);
+    w[1] = F(0.5f) * (F(3.0f) * t3 - F(5.0f) * t2) + F(1.0f);
+    w[2] = F(0.5f) * (F(-3.0f) * t3 + F(4.0f) * t2 + t);
+    w[3] = F(0.5f) * (t3 - t2);
   }
   // The tap clamped to the range of the 2 x 2 texels around it; alpha lowered (per channel) to
   // the fade of the 4 x 4 texels' range.
@@ -177,22 +196,67 @@ struct CatmullRomTap {
     float wx[4], wy[4];
     weights(c.fx, wx);
     weights(c.fy, wy);
-    const bool inside = i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h;
+    if (i >= 1 && j >= 1 && i + 3 < s.w && j + 2 < s.h) {
+      const float* r[4];
+      for (int b = 0; b < 4; ++b) r[b] = s.row(j - 1 + b) + std::size_t(i - 1) * 3;
+      return combine([&](int a, int b) { return load3(r[b] + 3 * a); }, wx, wy, alpha);
+    }
+    return combine([&](int a, int b) { return load3Safe(s.texel(i - 1 + a, j - 1 + b)); }, wx, wy,
+                   alpha);
+  }
+  // Taps inside a level (cells [1, w - 4] x [1, h - 3], rows r0 on stored from `base`, stride
+  // floats apart), `per` to a texel: the sum of taps [k * per, (k + 1) * per) into acc[k], with
+  // alpha[k] lowered from 1 over them. Their cells and weights four at a time in SSE lanes, each
+  // tap then as `at` computes it (cellOf's floor is a truncation for these positive
+  // coordinates): the same values bit for bit. px, py: count positions (a multiple of per, at
+  // most kBatch), then copies of the first up to a multiple of 4.
+  static constexpr int kBatch = kMaxSamples * kMaxSamples;
+  void sumInside(const float* base, std::ptrdiff_t stride, int r0, const float* px, const float* py,
+                 int count, int per, __m128* acc, __m128* alpha) const {
+    alignas(16) float wx[4][kBatch], wy[4][kBatch];
+    alignas(16) std::int32_t cx[kBatch], cy[kBatch];
+    const __m128 half = _mm_set1_ps(0.5f);
+    for (int t = 0; t < count; t += 4) {
+      const __m128 x = _mm_sub_ps(_mm_load_ps(px + t), half),
+                   y = _mm_sub_ps(_mm_load_ps(py + t), half);
+      const __m128i ix = _mm_cvttps_epi32(x), iy = _mm_cvttps_epi32(y);
+      _mm_store_si128(reinterpret_cast<__m128i*>(cx + t), ix);
+      _mm_store_si128(reinterpret_cast<__m128i*>(cy + t), iy);
+      Float4 w[4];
+      weights(Float4(_mm_sub_ps(x, _mm_cvtepi32_ps(ix))), w);
+      for (int k = 0; k < 4; ++k) _mm_store_ps(wx[k] + t, w[k].v);
+      weights(Float4(_mm_sub_ps(y, _mm_cvtepi32_ps(iy))), w);
+      for (int k = 0; k < 4; ++k) _mm_store_ps(wy[k] + t, w[k].v);
+    }
+    for (int t = 0, k = 0; t < count; ++k) {
+      acc[k] = _mm_setzero_ps(), alpha[k] = _mm_set1_ps(1.0f);
+      for (int e = 0; e < per; ++e, ++t) {
+        const float* p = base + (cy[t] - 1 - r0) * stride + (cx[t] - 1) * 3;
+        const float tx[4] = {wx[0][t], wx[1][t], wx[2][t], wx[3][t]};
+        const float ty[4] = {wy[0][t], wy[1][t], wy[2][t], wy[3][t]};
+        acc[k] = _mm_add_ps(
+            acc[k],
+            combine([&](int a, int b) { return load3(p + b * stride + 3 * a); }, tx, ty, alpha[k]));
+      }
+    }
+  }
+  // The tap from its 4 x 4 texels, texel(a, b) at a - 1, b - 1 from the cell's first (at and
+  // the resampler's fast path share it: the same sums in the same order).
+  template <class Texel>
+  __m128 combine(const Texel& texel, const float wx[4], const float wy[4], __m128& alpha) const {
     __m128 cubic = _mm_setzero_ps(), lo2 = cubic, hi2 = cubic;
     __m128 lo4 = _mm_set1_ps(std::numeric_limits<float>::infinity()),
            hi4 = _mm_set1_ps(-std::numeric_limits<float>::infinity());
     for (int b = 0; b < 4; ++b) {
       __m128 t[4];
-      if (inside) {
-        const float* r = s.row(j - 1 + b) + std::size_t(i - 1) * 3;
-        for (int a = 0; a < 4; ++a) t[a] = load3(r + 3 * a);
-      } else {
-        for (int a = 0; a < 4; ++a) t[a] = load3Safe(s.texel(i - 1 + a, j - 1 + b));
-      }
+      for (int a = 0; a < 4; ++a) t[a] = texel(a, b);
       __m128 row = _mm_mul_ps(t[0], _mm_set1_ps(wx[0]));
       for (int a = 1; a < 4; ++a) row = madd(t[a], wx[a], row);
       cubic = madd(row, wy[b], cubic);
-      for (int a = 0; a < 4; ++a) lo4 = _mm_min_ps(lo4, t[a]), hi4 = _mm_max_ps(hi4, t[a]);
+      // Pairwise (a short dependency chain): the same least and greatest values, but for the
+      // sign of a zero, which their difference below does not see.
+      lo4 = _mm_min_ps(lo4, _mm_min_ps(_mm_min_ps(t[0], t[1]), _mm_min_ps(t[2], t[3])));
+      hi4 = _mm_max_ps(hi4, _mm_max_ps(_mm_max_ps(t[0], t[1]), _mm_max_ps(t[2], t[3])));
       if (b == 1 || b == 2) {
         const __m128 l = _mm_min_ps(t[1], t[2]), h = _mm_max_ps(t[1], t[2]);
         lo2 = b == 1 ? l : _mm_min_ps(lo2, l);
@@ -212,6 +276,25 @@ struct CatmullRomTap {
   }
 };
 
+// The sharp taps' sum `acc` (of `taps` taps) as a texel: their mean where alpha is 1, else
+// blended with the box filter's texel.
+template <class Pos>
+__m128 blendWithBox(const SourceLevel& lv, __m128 acc, __m128 alpha, int taps, const Box& fu,
+                    const Box& fv, int i, int j, int ni, int nj, const Pos& pos) {
+  acc = _mm_mul_ps(acc, _mm_set1_ps(1.0f / float(taps)));
+  if ((_mm_movemask_ps(_mm_cmplt_ps(alpha, _mm_set1_ps(1.0f))) & 7) == 0) return acc;
+  __m128 box = _mm_setzero_ps();
+  for (int b = 0; b < fv.k; ++b) {
+    const double v = fv.at<BilinearTap>(j, b, nj);
+    for (int a = 0; a < fu.k; ++a) {
+      const Vec2d q = pos(fu.at<BilinearTap>(i, a, ni), v);
+      box = _mm_add_ps(box, tap(lv, float(q.x), float(q.y)));
+    }
+  }
+  box = _mm_mul_ps(box, _mm_set1_ps(1.0f / float(fu.k * fv.k)));
+  return _mm_add_ps(box, _mm_mul_ps(alpha, _mm_sub_ps(acc, box)));
+}
+
 // The x-only box-filtered levels of a latlong map without guard band: each halves the columns of
 // the one below (while that count is even and at least 32) and keeps the rows of the polar caps
 // where a destination texel can be more than about 1.5 * 2^l times wider than high in source
@@ -225,6 +308,11 @@ struct RipLevels {
 };
 
 RipLevels latlongRipLevels(const EnvMap& src, float* scratch, std::size_t scratchFloats);
+
+// The source rows that destination row jj of a separable block (filtered by fy along y) reaches,
+// blended by its weights into `row` (the source's width): rows beyond a pole are the rows on the
+// far side, half a turn round (SourceLevel::texel).
+void blendRows(const SourceLevel& s, const Filter1D& fy, int jj, float* row);
 
 // The mean of the channels of every 16th texel of every 16th row (at least 1e-6; the scale
 // CatmullRomTap compares its ranges with).
