@@ -106,6 +106,9 @@ TEST(ConvertBands, TheWriterHoldsWhatMapBandBytesSaysNotLevel1Whole) {
   const int bandRows = 32, tile = 32;
   const std::int64_t bound = mapBandBytes(dst, bandRows, tile);
   ASSERT_LT(bound, level1);
+  // A sanitizer's allocator (ASan's) keeps its own books: glibc's mallinfo2 then reports nothing.
+  if (heapInUse() == 0)
+    GTEST_SKIP() << "mallinfo2 reports no heap in use (a sanitizer's allocator)";
   for (const PixelType type : {PixelType::Half, PixelType::Float}) {
     SCOPED_TRACE(type == PixelType::Half ? "half" : "float");
     MapMetadata meta;
