@@ -235,7 +235,7 @@ void renderBand(const Map* maps, const Job& job, int y0, int y1) {
         for (int k = 0; k < n; ++k) storeAcc(dst + 4 * k, tapFast<S>(tex, idx[k], fx[k], fy[k]));
         for (std::uint64_t m = kinds.edge; m; m &= m - 1) {
           const int k = std::countr_zero(m);
-          storeAcc(dst + 4 * k, tapEdge<S>(tex, edges, k, fx[k], fy[k]));
+          storeAcc(dst + 4 * k, tapEdge<S>(tex, idx, edges, k, fx[k], fy[k]));
         }
         for (std::uint64_t m = kinds.slow; m; m &= m - 1) {
           const int k = std::countr_zero(m);

@@ -138,7 +138,7 @@ inline Px combine(const Tap& tap, float fx, float fy) {
 class BandLog {
  public:
   explicit BandLog(TileUse* use) : use_(use) { std::memset(recent_, 0xff, sizeof recent_); }
-  void touch(std::uint32_t key) {
+  [[gnu::always_inline]] void touch(std::uint32_t key) {
     if (key == lastTouch_) return;
     lastTouch_ = key;
     std::uint32_t& r = recent_[key & 127];
@@ -196,98 +196,111 @@ struct LaneKinds {
 };
 
 // The taps of a chunk's edge lanes. Footprints of at most 2 x 2 (point, u, v, bilinear): tap
-// (a, b) of lane k at idx[k] + a * dx[k] + b * dy[k] (dx, dy: 1 and the stride within a tile,
-// the jump to the next tile across an edge). Bicubic: each tap's index, tap[b * nx + a][k].
+// (a, b) of lane k at idx[k] + a * dx[k] + b * dy[k] (idx: prepareTaps' index of the footprint's
+// first texel; dx, dy: 1 and the stride within a tile, the jump to the next tile across an edge).
+// Bicubic: each tap's index, tap[b * nx + a][k].
 template <Sampling S, bool Small = Foot<S>::nx <= 2 && Foot<S>::ny <= 2>
 struct EdgeTaps {
-  alignas(64) std::int32_t idx[64 + simd::kLanes], dx[64 + simd::kLanes], dy[64 + simd::kLanes];
+  alignas(64) std::int32_t dx[64 + simd::kLanes], dy[64 + simd::kLanes];
 };
 template <Sampling S>
 struct EdgeTaps<S, false> {
   alignas(64) std::int32_t tap[Foot<S>::taps][64 + simd::kLanes];
 };
 
-// Records as touched tile c of each lane of `use` (bit q: lane q).
+// Records as touched tile c of each lane of `use` (bit q: lane q): mostly one tile, or two (the
+// first lane's and the last's, a batch across a tile boundary).
 inline void touchLanes(const Texels& t, const simd::IBatch& tiles, unsigned use, BandLog& log) {
   if (!use) return;
-  const std::int32_t first = tiles.get(std::size_t(std::countr_zero(use)));
-  if (xsimd::all(tiles == simd::IBatch(first))) {
-    log.touch(t.firstTile + std::uint32_t(first));
-    return;
-  }
   alignas(64) std::int32_t id[simd::kLanes];
   tiles.store_aligned(id);
+  const std::int32_t a = id[std::countr_zero(use)], b = id[31 - std::countl_zero(use)];
+  if (xsimd::all(tiles == simd::IBatch(a) || tiles == simd::IBatch(b))) {
+    log.touch(t.firstTile + std::uint32_t(a));
+    log.touch(t.firstTile + std::uint32_t(b));
+    return;
+  }
   for (unsigned m = use; m; m &= m - 1)
     log.touch(t.firstTile + std::uint32_t(id[std::countr_zero(m)]));
 }
 
-// The lanes of a batch (bits `lanes`, first texel i, j) whose footprint crosses tile edges: the
-// tiles at the footprint's corners (at most 2 x 2) looked up, each tap located in its own tile
-// (into e at lanes k...). Returns the lanes of `lanes` whose tiles are all resident (the others
-// must take slowTap), and records their tiles as touched.
+// A batch that is not inside one tile (lanes `all` of it valid): each lane's footprint located
+// from the tile of its first texel (x0, y0) and, where it crosses that tile's right or bottom
+// edge, the tiles beyond (looked up only when some lane reaches them). Stores the index of
+// every lane's first texel (0 for a lane that must take slowTap: a tile not resident) and the
+// edge lanes' taps; records the tiles of the lanes that find theirs resident as touched.
 template <Sampling S>
-inline unsigned edgeIndices(const Texels& t, simd::IBatch i, simd::IBatch j, unsigned lanes, int k,
-                            EdgeTaps<S>& e, BandLog& log) {
+[[gnu::always_inline]] inline LaneKinds straddle(const Texels& t, simd::IBatch x0, simd::IBatch y0,
+                                                 unsigned all, int k, std::int32_t* idx,
+                                                 EdgeTaps<S>& e, BandLog& log) {
   using I = simd::IBatch;
   using F = Foot<S>;
-  const I x0 = i - I(F::lo), y0 = j - I(F::lo), zero(0), side(t.mask + 1);
-  const I tx = x0 >> t.shift, ty = y0 >> t.shift, lx0 = x0 & I(t.mask), ly0 = y0 & I(t.mask);
-  // Columns a < splitX lie in tile column tx, the others in tx + 1; rows likewise. The second
-  // column and row of tiles are clamped into the level where the footprint does not reach them.
-  const I splitX = side - lx0, splitY = side - ly0;
-  const auto crossX = I(F::nx) > splitX, crossY = I(F::ny) > splitY;
+  const I zero(0), side(t.mask + 1), mask(t.mask), stride(t.stride);
+  const I tx = x0 >> t.shift, ty = y0 >> t.shift, lx0 = x0 & mask, ly0 = y0 & mask;
   const I tl = ty * I(t.tilesX) + tx;
-  const I tr = tl + xsimd::select(tx < I(t.tilesX - 1), I(1), zero);
-  const I down = xsimd::select(ty < I(t.tilesY - 1), I(t.tilesX), zero);
-  const I tiles[4] = {tl, tr, tl + down, tr + down};
-  const unsigned rx = laneBits(crossX) & lanes, ry = laneBits(crossY) & lanes;
-  // Only the corners some lane reaches are looked up.
-  I off[4];
-  off[0] = pagesOf(t.pages, tiles[0]);
-  off[1] = rx ? pagesOf(t.pages, tiles[1]) : off[0];
-  off[2] = ry ? pagesOf(t.pages, tiles[2]) : off[0];
-  off[3] = rx & ry ? pagesOf(t.pages, tiles[3]) : off[0];
-  auto bad = (zero > off[0]) || (crossX && zero > off[1]) || (crossY && zero > off[2]) ||
-             (crossX && crossY && zero > off[3]);
-  if constexpr (F::nx <= 2 && F::ny <= 2) {
-    // Across an edge the next column (row) is the next tile's first: dx (dy) jumps there.
-    const I mask(t.mask), stride(t.stride);
-    const I dx = xsimd::select(crossX, off[1] - off[0] - mask, I(1));
-    const I dy = xsimd::select(crossY, off[2] - off[0] - mask * stride, stride);
-    // Tap (1, 1) = idx + dx + dy holds only if the tile below-right is where that puts it.
-    bad = bad || (crossX && crossY && off[3] - off[2] != off[1] - off[0]);
-    (off[0] + ly0 * stride + lx0).store_aligned(e.idx + k);
-    dx.store_aligned(e.dx + k);
-    dy.store_aligned(e.dy + k);
-  } else {
-    I top[F::nx], bot[F::nx], col[F::nx];
-    for (int a = 0; a < F::nx; ++a) {
-      const auto right = I(a + 1) > splitX;
-      top[a] = xsimd::select(right, off[1], off[0]);
-      bot[a] = xsimd::select(right, off[3], off[2]);
-      col[a] = lx0 + I(a) - xsimd::select(right, side, zero);
-    }
-    for (int b = 0; b < F::ny; ++b) {
-      const auto below = I(b + 1) > splitY;
-      const I row = (ly0 + I(b) - xsimd::select(below, side, zero)) * I(t.stride);
-      for (int a = 0; a < F::nx; ++a)
-        (xsimd::select(below, bot[a], top[a]) + row + col[a])
-            .store_aligned(e.tap[b * F::nx + a] + k);
+  const I off = pagesOf(t.pages, tl);
+  auto bad = zero > off;
+  const I first = off + ly0 * stride + lx0;
+  LaneKinds kinds;
+  unsigned rx = 0, ry = 0;
+  if constexpr (F::taps > 1) {
+    // Columns a < splitX lie in tile column tx, the others in tx + 1; rows likewise. The second
+    // column and row of tiles are clamped into the level where the footprint does not reach them.
+    const I splitX = side - lx0, splitY = side - ly0;
+    const auto crossX = I(F::nx) > splitX, crossY = I(F::ny) > splitY;
+    rx = laneBits(crossX) & all, ry = laneBits(crossY) & all;
+    if (rx | ry) {
+      const I tr = tl + xsimd::select(tx < I(t.tilesX - 1), I(1), zero);
+      const I down = xsimd::select(ty < I(t.tilesY - 1), I(t.tilesX), zero);
+      const I offR = rx ? pagesOf(t.pages, tr) : off;
+      const I offD = ry ? pagesOf(t.pages, tl + down) : off;
+      const I offRD = rx & ry ? pagesOf(t.pages, tr + down) : off;
+      bad = bad || (crossX && zero > offR) || (crossY && zero > offD) ||
+            (crossX && crossY && zero > offRD);
+      if constexpr (F::nx <= 2 && F::ny <= 2) {
+        // Across an edge the next column (row) is the next tile's first: dx (dy) jumps there.
+        // Tap (1, 1) = idx + dx + dy holds only if the tile below-right is where that puts it.
+        bad = bad || (crossX && crossY && offRD - offD != offR - off);
+        xsimd::select(crossX, offR - off - mask, I(1)).store_aligned(e.dx + k);
+        xsimd::select(crossY, offD - off - mask * stride, stride).store_aligned(e.dy + k);
+      } else {
+        I top[F::nx], bot[F::nx], col[F::nx];
+        for (int a = 0; a < F::nx; ++a) {
+          const auto right = I(a + 1) > splitX;
+          top[a] = xsimd::select(right, offR, off);
+          bot[a] = xsimd::select(right, offRD, offD);
+          col[a] = lx0 + I(a) - xsimd::select(right, side, zero);
+        }
+        for (int b = 0; b < F::ny; ++b) {
+          const auto below = I(b + 1) > splitY;
+          const I row = (ly0 + I(b) - xsimd::select(below, side, zero)) * stride;
+          for (int a = 0; a < F::nx; ++a)
+            (xsimd::select(below, bot[a], top[a]) + row + col[a])
+                .store_aligned(e.tap[b * F::nx + a] + k);
+        }
+      }
+      const unsigned ok = all & ~laneBits(bad);
+      touchLanes(t, tr, ok & rx, log);
+      touchLanes(t, tl + down, ok & ry, log);
+      touchLanes(t, tr + down, ok & rx & ry, log);
     }
   }
-  const unsigned ok = lanes & ~laneBits(bad);
-  touchLanes(t, tiles[0], ok, log);
-  touchLanes(t, tiles[1], ok & rx, log);
-  touchLanes(t, tiles[2], ok & ry, log);
-  touchLanes(t, tiles[3], ok & rx & ry, log);
-  return ok;
+  // A slow lane's index is 0 (the first texels of the pool or the level): its fast tap reads
+  // valid memory, and slowTap replaces the result.
+  xsimd::select(bad, zero, first).store_aligned(idx + k);
+  const unsigned badBits = laneBits(bad) & all;
+  touchLanes(t, tl, all & ~badBits, log);
+  kinds.edge = std::uint64_t((rx | ry) & ~badBits) << k;
+  kinds.slow = std::uint64_t(badBits) << k;
+  return kinds;
 }
 
-// Lane k of a chunk whose taps edgeIndices located.
+// Lane k of a chunk whose taps prepareTaps located (idx) and straddle completed (e).
 template <Sampling S>
-inline Px tapEdge(const Texels& t, const EdgeTaps<S>& e, int k, float fx, float fy) {
+inline Px tapEdge(const Texels& t, const std::int32_t* idx, const EdgeTaps<S>& e, int k, float fx,
+                  float fy) {
   if constexpr (Foot<S>::nx <= 2 && Foot<S>::ny <= 2) {
-    const float* p = t.base + std::size_t(std::uint32_t(e.idx[k])) * 4;
+    const float* p = t.base + std::size_t(std::uint32_t(idx[k])) * 4;
     const std::ptrdiff_t dx = std::ptrdiff_t(e.dx[k]) * 4, dy = std::ptrdiff_t(e.dy[k]) * 4;
     return combine<S>([&](int a, int b) { return loadPx(p + a * dx + b * dy); }, fx, fy);
   } else {
@@ -302,25 +315,24 @@ inline Px tapEdge(const Texels& t, const EdgeTaps<S>& e, int k, float fx, float 
 // Texel index (of the footprint's first texel, from t.base) and fractions of n lanes, 8 at a
 // time (the clamps, float -> int conversions and tile lookups are most of a tap's cost), leaving
 // the loads to the per-lane loop. Returns the lanes (bit k: lane k) that must take tapEdge (a
-// footprint across tile edges) or slowTap (a tile not resident); their index is 0. Records the
-// tiles of the others as touched. (Texels by value: a copy in registers, which the stores cannot
-// alias.)
+// footprint across tile edges) or slowTap (a tile not resident); a slow lane's index is 0.
+// Records the tiles of the others as touched. (Texels by value: a copy in registers, which the
+// stores cannot alias.)
 template <Sampling S>
 [[gnu::always_inline]] inline LaneKinds prepareTaps(const Texels t, const float* cx,
                                                     const float* cy, int n, std::int32_t* idx,
                                                     float* fx, float* fy, EdgeTaps<S>& edges,
-                                                    TileCursor& cur, BandLog& log) {
+                                                    TileCursor& cursor, BandLog& log) {
   using B = simd::Batch;
   using I = simd::IBatch;
   using F = Foot<S>;
   const B xLo(float(F::lo)), xHi(float(t.w - 1 - F::lo));
   const B yLo(float(F::lo)), yHi(float(t.h - 1 - F::lo));
   const I iMax(t.w - 1 - F::hiX), jMax(t.h - 1 - F::hiY);
-  const I mask(t.mask), stride(t.stride), origin(F::lo * t.stride + F::lo);
-  const I zeroI(0), loI(F::lo), hiX(t.mask - F::hiX), hiY(t.mask - F::hiY);
+  const I stride(t.stride), zeroI(0);
   const I limX(t.mask - F::hiX - F::lo), limY(t.mask - F::hiY - F::lo);
-  alignas(64) std::int32_t tiles[simd::kLanes];
   LaneKinds kinds;
+  TileCursor cur = cursor;  // a local: the stores to idx cannot alias it
   for (int k = 0; k < n; k += simd::kLanes) {
     B x = B::load_aligned(cx + k), y = B::load_aligned(cy + k);
     if constexpr (F::linX) x = x - B(0.5f);
@@ -339,66 +351,29 @@ template <Sampling S>
     }
     // Mostly every footprint of the batch lies inside the tile the batch before used (a flat
     // level's always do), and one test of all lanes says so (0 <= x <= limit as the sign bits
-    // of x | (limit - x)); failing that, inside lane 0's tile, which the next batches try first.
-    {
-      I lx = i - I(cur.x), ly = j - I(cur.y);
-      bool inside =
-          cur.off >= 0 && laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
-      if (!inside) {
-        const std::int32_t tx = i.get(0) >> t.shift, ty = j.get(0) >> t.shift;
-        const std::int32_t tile = ty * t.tilesX + tx;
-        cur = {(tx << t.shift) + F::lo, (ty << t.shift) + F::lo, t.pages[tile]};
-        lx = i - I(cur.x), ly = j - I(cur.y);
-        inside = cur.off >= 0 && laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0;
-        if (cur.off >= 0) log.touch(t.firstTile + std::uint32_t(tile));
-      }
-      if (inside) {
-        (I(cur.off) + ly * stride + lx).store_aligned(idx + k);
-        continue;
-      }
+    // of x | (limit - x)).
+    const I lx = i - I(cur.x), ly = j - I(cur.y);
+    if (cur.off >= 0 && laneBits(((lx | (limX - lx)) | (ly | (limY - ly))) < zeroI) == 0)
+        [[likely]] {
+      (I(cur.off) + ly * stride + lx).store_aligned(idx + k);
+      continue;
     }
-    // Across tile edges, or not resident: lane by lane (in SIMD). Mostly two tiles, the first
-    // lane's and the last's (a batch across a tile boundary): two page table entries then.
-    const I tile = (j >> t.shift) * I(t.tilesX) + (i >> t.shift);
-    const std::int32_t ta = tile.get(0), tb = tile.get(simd::kLanes - 1);
-    const auto isA = tile == I(ta);
-    const bool two = xsimd::all(isA || tile == I(tb));
-#if defined(__AVX2__)
-    const I off = two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb]))
-                      : I(_mm256_i32gather_epi32(t.pages, tile, 4));
-#else
-    const I off =
-        two ? xsimd::select(isA, I(t.pages[ta]), I(t.pages[tb])) : I::gather(t.pages, tile);
-#endif
-    const I lx = i & mask, ly = j & mask;
-    auto badLanes = zeroI > off;  // not resident
-    if constexpr (F::hiX > 0) badLanes = badLanes || (lx > hiX);
-    if constexpr (F::hiY > 0) badLanes = badLanes || (ly > hiY);
-    if constexpr (F::lo > 0) badLanes = badLanes || (loI > lx) || (loI > ly);
-    // A slow lane's index is 0 (the first texels of the pool or the level): its fast tap reads
-    // valid memory, and slowTap replaces the result.
-    xsimd::select(badLanes, zeroI, off + ly * stride + lx - origin).store_aligned(idx + k);
+    // Another tile (its lookup is straddle's), or across tile edges, or not resident: lane by
+    // lane (in SIMD).
     const int valid = std::min(simd::kLanes, n - k);
-    const unsigned all = (1u << valid) - 1u, bad = laneBits(badLanes) & all;
-    if (two) {  // the fast lanes used tile a, b or both
-      const unsigned inA = laneBits(isA);
-      if (~bad & inA & all) log.touch(t.firstTile + std::uint32_t(ta));
-      if (~bad & ~inA & all) log.touch(t.firstTile + std::uint32_t(tb));
-    } else {
-      tile.store_aligned(tiles);
-      for (int l = 0; l < valid; ++l)
-        if (!((bad >> l) & 1u)) log.touch(t.firstTile + std::uint32_t(tiles[l]));
-    }
-    // The next batch most likely continues in the last lane's tile.
-    cur = {(i.get(simd::kLanes - 1) >> t.shift << t.shift) + F::lo,
-           (j.get(simd::kLanes - 1) >> t.shift << t.shift) + F::lo, t.pages[tb]};
-    if (bad) {
-      unsigned edge = 0;
-      if constexpr (F::taps > 1) edge = edgeIndices<S>(t, i, j, bad, k, edges, log);
-      kinds.edge |= std::uint64_t(edge) << k;
-      kinds.slow |= std::uint64_t(bad & ~edge) << k;
-    }
+    const I x0 = i - I(F::lo), y0 = j - I(F::lo);
+    const LaneKinds b = straddle<S>(t, x0, y0, (1u << valid) - 1u, k, idx, edges, log);
+    kinds.edge |= b.edge;
+    kinds.slow |= b.slow;
+    // The next batch most likely continues in the last valid lane's tile (touched: by straddle,
+    // or by slowTap, which touches the resident tiles of a footprint it cannot take whole).
+    alignas(64) std::int32_t lastX[simd::kLanes], lastY[simd::kLanes];
+    x0.store_aligned(lastX);
+    y0.store_aligned(lastY);
+    const std::int32_t xl = lastX[valid - 1] >> t.shift, yl = lastY[valid - 1] >> t.shift;
+    cur = {(xl << t.shift) + F::lo, (yl << t.shift) + F::lo, t.pages[yl * t.tilesX + xl]};
   }
+  cursor = cur;
   return kinds;
 }
 
