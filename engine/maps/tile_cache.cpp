@@ -303,6 +303,7 @@ bool TileCache::runOneJob(std::unique_lock<std::mutex>& lk) {
   Slot& sl = slot_[std::size_t(s)];
   const std::shared_ptr<const TileSource> src = sl.map->source_;
   const StreamedMap::Tile t = sl.map->tile(sl.key);
+  ++decoding_;
   lk.unlock();
   bool ok = true;
   std::string err;
@@ -318,6 +319,7 @@ bool TileCache::runOneJob(std::unique_lock<std::mutex>& lk) {
     err = src->name() + ": level " + std::to_string(t.level) + " tile (" + std::to_string(t.tx) +
           ", " + std::to_string(t.ty) + ") could not be read";
   lk.lock();
+  --decoding_;
   if (sl.orphan) {
     freeSlot(s);
   } else if (ok) {
@@ -538,6 +540,12 @@ std::uint32_t TileCache::frame() const {
 bool TileCache::resident(const StreamedMap& map, std::uint32_t key) const {
   std::lock_guard<std::mutex> lk(mu_);
   return map.state_[key] == kResident || map.state_[key] == kPermanent;
+}
+
+int TileCache::pendingLoads() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  // The queues hold no orphan (close drops them); a decode under way counts until it ends.
+  return int(urgent_.size() + jobs_.size()) + decoding_ + ready_.size;
 }
 
 TileCache::Stats TileCache::stats() const {

@@ -216,6 +216,11 @@ class TileCache {
   std::uint32_t frame() const;
 
   bool resident(const StreamedMap& map, std::uint32_t key) const;
+  // Tiles of every map that a later publish() may still make resident: queued or being decoded
+  // (request, load, open), or decoded and not yet published. 0: nothing arrives until something
+  // new is requested (a streaming frame that lacks tiles then waits in vain: the window stops
+  // casting again). Thread-safe.
+  int pendingLoads() const;
   Stats stats() const;
   // Errors of tiles that failed to decode since the last call, each reported once.
   std::vector<std::string> takeErrors();
@@ -274,6 +279,7 @@ class TileCache {
   std::int32_t highWater_ = 0;  // slots never used lie above
   SlotList lru_, ready_;
   std::deque<std::int32_t> urgent_, jobs_;
+  int decoding_ = 0;                // jobs taken off the queues whose decode has not ended
   std::vector<StreamedMap*> maps_;  // by id; null once closed
   std::uint32_t frame_ = 2;         // a slot's lastUse starts at 0: never touched
   std::int64_t permanentSlots_ = 0;

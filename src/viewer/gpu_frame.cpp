@@ -37,7 +37,7 @@ void Viewer::dropGpu(const std::string& why) {
 // drawn by the GPU; then, as after a CPU frame, the arrival views' tiles requested, the tile
 // cache's loaded tiles published and its frame ended. An empty frame (no map in memory) is the
 // CPU's black frame.
-bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp) {
+bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp, bool& settled) {
   SessionRenderInfo info;
   const auto drawn = session_.drawnLayers(info);
   mapMissing = info.mapMissing;
@@ -63,6 +63,9 @@ bool Viewer::castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp) {
   info.layersRendered = int(layers.size());
   info.tilesMissing = gpu_->missing();
   sharp = info.sharp = info.tilesMissing == 0 && !info.mapMissing;
+  // Lacking tiles that cannot come (the atlas is too small for the view): casting the same view
+  // again would draw the same frame.
+  settled = !so.waitForTiles && gpu_->waitsInVain(tiles_, info.tilesRead);
   // The atlas does not say which layer missed: the current node's is sharp when all are.
   info.targetSharp = info.drewTarget && info.tilesMissing == 0;
   lastInfo_ = info;

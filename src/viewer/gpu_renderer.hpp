@@ -59,6 +59,14 @@ class GpuRenderer {
   void readLinear(Frame& out) const;
   // The last frame's tiles that were not in the atlas (drawn coarser): 0 when it is sharp.
   int missing() const { return atlas_->missing(); }
+  // After a streaming frame and the cache's publication (`published` tiles): true when a frame
+  // that lacks tiles would lack them again however often it is cast, because nothing more can
+  // reach the atlas: it uploaded nothing this frame (full, or the tiles' neighbours are not in the
+  // cache), the publication brought nothing and no load is pending in the cache. The window then
+  // stops casting the same view (an atlas too small for it).
+  bool waitsInVain(const TileCache& cache, int published) const {
+    return missing() > 0 && atlas_->uploaded() == 0 && published == 0 && cache.pendingLoads() == 0;
+  }
   const GpuAtlas& atlas() const { return *atlas_; }
   // The map textures: the atlas and the page tables.
   std::int64_t textureBytes() const { return atlas_->atlasBytes() + atlas_->pageTableBytes(); }

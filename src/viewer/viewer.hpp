@@ -90,7 +90,7 @@ class Viewer {
   // when it is in use, the one line the HUD shows about them.
   void initRenderer();
   // false: cast on the CPU instead; sharp: every tile at its level was in the atlas.
-  bool castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp);
+  bool castGpu(const FramePlan& plan, bool& mapMissing, bool& sharp, bool& settled);
   void dropGpu(const std::string& why);
   void drawRendererNote();
   std::unique_ptr<GpuDisplay> display_;

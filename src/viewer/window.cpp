@@ -269,8 +269,8 @@ void Viewer::frame(double dt) {
     // Not at rest: a rest cast in flight is for a view that is gone; it gives the cores back.
     if (rest_.active) rest_.cancel = true;
     const double t0 = now();
-    bool mapMissing = false, sharp = true;
-    shownGpu_ = gpu_ && castGpu(plan, mapMissing, sharp);
+    bool mapMissing = false, sharp = true, settled = false;
+    shownGpu_ = gpu_ && castGpu(plan, mapMissing, sharp, settled);
     if (!shownGpu_) {
       const SessionRenderInfo info = lastInfo_ = session_.render(plan.options, frame_);
       mapMissing = info.mapMissing;
@@ -281,8 +281,8 @@ void Viewer::frame(double dt) {
     lastRenderMs_ = (now() - t0) * 1e3;
     lastAtRest_ = plan.atRest;
     ++casts_;
-    // Drawn coarser while tiles load: cast again until sharp.
-    input_.rendered(plan, !mapMissing && sharp);
+    // Drawn coarser while tiles load: cast again until sharp, or until nothing more can come.
+    input_.rendered(plan, !mapMissing && (sharp || settled));
     frameDirty_ = !shownGpu_;
   }
   upload();

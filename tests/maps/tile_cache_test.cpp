@@ -224,6 +224,51 @@ TEST(TileCache, AWaitedLoadTakesTheSlotsOfTilesDecodedButNeverPublished) {
   EXPECT_EQ(cache.stats().residentBytes, cache.budgetBytes());
 }
 
+// pendingLoads: what a later publish may still bring, exactly, whatever the decoders' timing:
+// requested tiles (queued, decoding or decoded) until published; none beyond the slots a request
+// could have; a failed tile, once its decode ends, no more.
+TEST(TileCache, PendingLoadsCountWhatAPublicationMayStillBring) {
+  auto src = source(LayoutKind::Cross, 16, 1.0f, "pending.exr");
+  src->setDelay(std::chrono::microseconds(500));
+  src->fail(0, 9, 9);
+  const std::int64_t base = residentTiles(*src);
+  TileCache cache((base + 12) * 4096, 16, 2);
+  auto map = cache.open(src);
+  EXPECT_EQ(cache.pendingLoads(), 0);
+  const auto keys = levelKeys(*map, 0, 0, 10);
+  cache.request(*map, keys);
+  EXPECT_EQ(cache.pendingLoads(), 10);
+  cache.request(*map, keys);  // already loading: nothing more
+  EXPECT_EQ(cache.pendingLoads(), 10);
+  for (int i = 0; i < 1000 && cache.stats().tilesRead < base + 10; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(cache.stats().tilesRead, base + 10);
+  EXPECT_EQ(cache.pendingLoads(), 10);  // decoded, not yet published
+  EXPECT_EQ(cache.publish(4, true), 4);
+  EXPECT_EQ(cache.pendingLoads(), 6);
+  EXPECT_EQ(cache.publish(), 6);
+  EXPECT_EQ(cache.pendingLoads(), 0);
+  cache.request(*map, keys);  // resident: nothing to load
+  EXPECT_EQ(cache.pendingLoads(), 0);
+  // 2 slots left, the 10 tiles just published pinned (this frame): the request gets 2.
+  cache.touch(*map, keys);
+  cache.request(*map, levelKeys(*map, 0, 100, 5));
+  EXPECT_EQ(cache.pendingLoads(), 2);
+  cache.publish(INT_MAX, true);
+  EXPECT_EQ(cache.pendingLoads(), 0);
+  // A tile that fails to decode is pending until its decode ends, then never again.
+  cache.endFrame(), cache.endFrame(), cache.endFrame();
+  const std::vector<std::uint32_t> bad{map->key(0, 9, 9)};
+  cache.request(*map, bad);
+  EXPECT_EQ(cache.pendingLoads(), 1);
+  for (int i = 0; i < 1000 && cache.stats().failures < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(cache.stats().failures, 1);
+  EXPECT_EQ(cache.pendingLoads(), 0);
+  cache.request(*map, bad);
+  EXPECT_EQ(cache.pendingLoads(), 0);
+}
+
 TEST(TileCache, AFailedTileIsReportedOnceAndNeverReadAgain) {
   auto src = source(LayoutKind::Cross, 16, 1.0f, "corrupt.exr");
   src->fail(0, 3, 2);

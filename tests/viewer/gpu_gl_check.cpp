@@ -353,6 +353,61 @@ TEST_F(Gl, AMapLargerThanTheAtlasStreamsThroughIt) {
   EXPECT_GE(evictedViews, 2);  // the later views drew in an atlas already full
 }
 
+// A view that needs more tiles than the atlas holds beside the map's coarsest levels stays
+// coarser. Once the tiles that fit are in and the cache has nothing more loading, the renderer
+// says casting again is in vain (the window then stops casting the view), and it is: another
+// frame reads, uploads and publishes nothing and draws the same pixels. Never before: while
+// tiles load, or for a view the atlas holds (which gets sharp instead).
+TEST_F(Gl, AViewLargerThanTheAtlasWaitsInVainOnceNothingMoreCanArrive) {
+  EnvMap env = testing::analyticMap(LayoutKind::Cross, kTwoPi / 2048, detail);
+  TileCache cache(std::int64_t(128) << 20);
+  const auto map = cache.open(memoryTileSource(env, cache.tileSize()));
+  const int side = cache.tileSize() + 2 * GpuAtlas::kBorder;
+  const int permanent = int(map->tileCount() - map->firstTile(map->residentLevel()));
+  // 16 slots beside the coarsest levels: a view within 2 x 2 tiles (with their neighbours, 4 x 4).
+  GpuRenderer gpu(std::int64_t(permanent + 16) * side * side * 16, cache.tileSize());
+  ASSERT_EQ(gpu.atlas().maxSlotCount(), permanent + 16);
+  RenderOptions o;
+  const int w = 4 * kW, h = 4 * kH;
+  auto frame = [&](const Camera& cam) {
+    gpu.render({{map, cam, 1.0f}}, o, w, h, false);
+    const int published = cache.publish();
+    cache.endFrame();
+    return gpu.waitsInVain(cache, published);
+  };
+  const Camera wide{30, 0, 60};
+  ASSERT_EQ(mipLevelFor(*map, wide, o, w, h), 0);
+  EXPECT_FALSE(frame(wide));  // its tiles were requested: loads pending
+  bool inVain = false;
+  int frames = 1;
+  for (; frames < 400 && !inVain; ++frames) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    inVain = frame(wide);
+    EXPECT_GT(gpu.missing(), 0);
+  }
+  ASSERT_TRUE(inVain) << "after " << frames << " frames";
+  EXPECT_EQ(gpu.atlas().residentSlots(), gpu.atlas().slotCount());  // full
+  EXPECT_EQ(cache.pendingLoads(), 0);
+  Frame before, after;
+  gpu.readLinear(before);
+  const std::int64_t read = cache.stats().tilesRead;
+  EXPECT_TRUE(frame(wide));
+  EXPECT_EQ(gpu.atlas().uploaded(), 0);
+  EXPECT_EQ(cache.stats().tilesRead, read);
+  gpu.readLinear(after);
+  EXPECT_EQ(before.rgb, after.rgb);
+  // A view whose tiles the atlas holds (it spans fewer than 2 x 2 tiles): never in vain, until
+  // sharp.
+  const Camera narrow{200, 0, 2};
+  ASSERT_EQ(mipLevelFor(*map, narrow, o, w, h), 0);
+  frames = 0;
+  do {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    EXPECT_FALSE(frame(narrow)) << "frame " << frames;
+  } while (gpu.missing() > 0 && ++frames < 400);
+  EXPECT_EQ(gpu.missing(), 0);
+}
+
 // The atlas starts at GpuAtlas::kInitialBytes and doubles its rows, the tiles in it copied over,
 // as a frame needs more slots, never past the budget: a frame needing a third of a 4096-delta
 // map's level 0 at once (no mip, FOV 120) grows it, and it and the next view's draw the caster's
