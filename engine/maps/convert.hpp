@@ -50,8 +50,8 @@ EnvMap withGuard(const EnvMap& map, int guard);
 
 // The delta maps are made at: the source's (2 pi / W for an equirect image) over sqrt 2, twice
 // the texels the source's own resolution needs. The resampled map is then interpolated again by
-// the view: with the default filter, a view of a map at the source's delta is up to 1.9 dB below
-// one reprojected straight from the source against nona, at this delta up to 0.64 dB
+// the view: with the default filter, a view of a map at the source's delta is up to 1.7 dB below
+// one reprojected straight from the source against nona, at this delta up to 0.60 dB
 // (docs/measurements.md, "Resampling filters").
 double defaultDelta(const EnvMap& src);
 

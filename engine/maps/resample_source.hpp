@@ -140,15 +140,18 @@ inline __m128 tap(const SourceLevel& s, float px, float py) {
 // shrunk by the cubic's width (boxWidth: one tap at the texel's centre where the texel is no
 // larger than the source's), so the cubic reconstructs where the texel is small and the box
 // integrates where it is large, continuously between. Safe for HDR two ways. Each tap is clamped
-// to the range of the 2 x 2 texels around it: no value leaves the range of the texels it came
-// from and no sun gets a dark halo. And the cubic is used only where its 4 x 4 texels' range
+// in the cubic's separable form: every row's cubic to the range of its two inner texels, then
+// the column's cubic of those rows to the range of the two inner rows, so that no value leaves
+// the range of the 2 x 2 texels around the tap and no sun gets a dark halo (and a small disc
+// keeps its energy: a 2 x 2 clamp of the whole tap instead removes the cubic's dark ring in
+// all-sky cells but keeps part of its overshoot, +1.7 % of a disc 3 texels across). And the
+// cubic is used only where its 4 x 4 texels' range
 // (max - min, per channel) is small beside the source's mean radiance: the texel is the box
 // filter's plus alpha times the sharp one's difference from it, alpha 1 up to a range of
 // kSharpRange means and 0 from kBilinearRange means, linear between (the least over the
-// texel's taps). A sun is the box filter's, whose integral over the footprint keeps its energy
-// (the clamped cubic alone, point-sampled, adds the dark ring it removes: +1.5 % of a small
-// disc's energy); a ratio of max to min instead of the range would take the sharpness from
-// every dark region of a photograph.
+// texel's taps). A sun is the box filter's, whose integral over the footprint keeps its energy;
+// a ratio of max to min instead of the range would take the sharpness from every dark region
+// of a photograph.
 struct BilinearTap {
   static constexpr bool kFastPaths = true;   // the resampler's SIMD 2 x 2 and separable paths
   static constexpr bool kShrinkBox = false;  // the box is the whole footprint
@@ -172,7 +175,7 @@ struct Float4 {
 struct CatmullRomTap {
   static constexpr bool kFastPaths = false;  // not bilinear's: its own (Resampler::sharpInside)
   static constexpr bool kShrinkBox = true;
-  static constexpr float kSharpRange = 16.0f, kBilinearRange = 64.0f;
+  static constexpr float kSharpRange = 32.0f, kBilinearRange = 128.0f;
   // The box over the footprint of `extent` source texels, shrunk by the cubic's own width (one
   // source texel): sqrt(extent^2 - 1), so that box and cubic together span about the footprint;
   // none (one tap at the texel's centre) where the texel is no larger than the source's.
@@ -252,16 +255,16 @@ struct CatmullRomTap {
       for (int a = 0; a < 4; ++a) t[a] = texel(a, b);
       __m128 row = _mm_mul_ps(t[0], _mm_set1_ps(wx[0]));
       for (int a = 1; a < 4; ++a) row = madd(t[a], wx[a], row);
+      // The row's cubic clamped to the range of its two inner texels, as in one dimension.
+      row = _mm_min_ps(_mm_max_ps(row, _mm_min_ps(t[1], t[2])), _mm_max_ps(t[1], t[2]));
       cubic = madd(row, wy[b], cubic);
       // Pairwise (a short dependency chain): the same least and greatest values, but for the
       // sign of a zero, which their difference below does not see.
       lo4 = _mm_min_ps(lo4, _mm_min_ps(_mm_min_ps(t[0], t[1]), _mm_min_ps(t[2], t[3])));
       hi4 = _mm_max_ps(hi4, _mm_max_ps(_mm_max_ps(t[0], t[1]), _mm_max_ps(t[2], t[3])));
-      if (b == 1 || b == 2) {
-        const __m128 l = _mm_min_ps(t[1], t[2]), h = _mm_max_ps(t[1], t[2]);
-        lo2 = b == 1 ? l : _mm_min_ps(lo2, l);
-        hi2 = b == 1 ? h : _mm_max_ps(hi2, h);
-      }
+      // The column's clamp: the range of the two inner rows' clamped cubics.
+      if (b == 1) lo2 = hi2 = row;
+      if (b == 2) lo2 = _mm_min_ps(lo2, row), hi2 = _mm_max_ps(hi2, row);
     }
     // alpha = clamp((kBilinearRange * mean - (hi4 - lo4)) / ((kBilinearRange - kSharpRange) *
     // mean), 0, 1).

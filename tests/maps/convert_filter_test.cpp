@@ -146,14 +146,11 @@ TEST(ConvertFilter, SmallHdrSunKeepsItsEnergyWithNoDarkHalo) {
 }
 
 // The same small disc at every brightness from a highlight (3 x the sky) to a sun: no dark ring
-// at any, and the map's total within 0.5 %. The disc's own energy: within 1 % from 100 x the sky
-// (where catmull-rom has faded to the box filter); below that catmull-rom's clamp, which removes
-// the cubic's dark ring around so small a disc (3 source texels across), adds up to 1.8 % of
-// its energy at twice the texels (measured: 1.0175 at 3 x; 1.0000 at the source's delta, whose
-// taps fall on the source's texels), so there the bound is 2 %. The gain is the 2 x 2 clamp's
-// in two dimensions (the ring lies in all-sky cells, clamped; part of the overshoot in cells
-// across the edge, kept; in one dimension they cancel): docs/measurements.md, "Resampling
-// filters", measures separable clamps that keep these discs within 0.6 % at some sharpness.
+// at any, the map's total within 0.5 % and the disc's own energy within 1 %, on catmull-rom's
+// cubic (below 30 x the sky) as on the box filter it fades to. The separable clamp keeps a disc
+// 3 source texels across within 0.53 % at twice the texels (measured 1.0042 cross, 1.0053
+// octahedral); a 2 x 2 clamp of the whole tap gained 1.7 % (docs/measurements.md, "Resampling
+// filters").
 TEST(ConvertFilter, DiscsOfEveryBrightnessKeepTheirEnergy) {
   const double radius = 1.5 * kTwoPi / kW;
   std::printf("  %-40s %9s %12s %12s\n", "case", "disc", "disc energy", "min/sky");
@@ -166,7 +163,7 @@ TEST(ConvertFilter, DiscsOfEveryBrightnessKeepTheirEnergy) {
       const float lo = range(out).first;
       const double total = mapStats(out).meanRgb.x / (in + 1);
       std::printf("  %-40s %9.0f %12.5f %12.7f\n", c.name().c_str(), value, e, double(lo));
-      EXPECT_NEAR(e, 1.0, value >= 100 ? 0.01 : 0.02) << c.name() << " disc " << value;
+      EXPECT_NEAR(e, 1.0, 0.01) << c.name() << " disc " << value;
       EXPECT_NEAR(total, 1.0, 0.005) << c.name() << " disc " << value;
       EXPECT_GE(lo, 1.0f - 1e-6f) << c.name() << " disc " << value;
     }

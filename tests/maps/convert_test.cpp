@@ -125,8 +125,8 @@ TEST(Convert, NoSeamInBilinearLookups) {
 // latlong source without guard band (wrapped over the seam and the poles). Box: bilinear taps at
 // the quarter points of texel (i, j) of dst, for texels at most twice the source's size.
 // CatmullRom: k x k 4 x 4 Catmull-Rom taps over the box of sqrt(e^2 - 1) source texels around
-// the texel's centre (e: its footprint), each clamped per channel to the range of its inner
-// 2 x 2, blended with the box filter's texel (for texels at most twice the source's) by a share
+// the texel's centre (e: its footprint), each clamped per channel in the cubic's separable form
+// (each row's cubic to its two inner texels' range, the column's to its two inner rows'), blended with the box filter's texel (for texels at most twice the source's) by a share
 // that falls with the 16 texels' range.
 Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j,
                   ResampleFilter filter = ResampleFilter::Box) {
@@ -181,22 +181,25 @@ Vec3d exactFilter(const EnvMap& src, const Layout& dst, int i, int j,
       const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
       const double fx = x - x0, fy = y - y0;
       const auto wx = cubic(fx), wy = cubic(fy);
-      Vec3d v(0.0), lo4(1e30), hi4(-1e30);
-      for (int r = 0; r < 4; ++r)
+      Vec3d v(0.0), lo4(1e30), hi4(-1e30), rows[4];
+      for (int r = 0; r < 4; ++r) {
+        Vec3d row(0.0);
         for (int c = 0; c < 4; ++c) {
           const Vec3d t = texel(x0 - 1 + c, y0 - 1 + r);
-          v += wx[std::size_t(c)] * wy[std::size_t(r)] * t;
+          row += wx[std::size_t(c)] * t;
           lo4 = glm::min(lo4, t), hi4 = glm::max(hi4, t);
         }
-      const Vec3d t00 = texel(x0, y0), t10 = texel(x0 + 1, y0), t01 = texel(x0, y0 + 1),
-                  t11 = texel(x0 + 1, y0 + 1);
-      // The cubic's share: 1 up to a range (max - min over the 16 texels) of 16 times the
-      // source's mean, 0 from 64 times, linear between (the waves here: always 1).
+        // Each row's cubic clamped to the range of its two inner texels.
+        const Vec3d t1 = texel(x0, y0 - 1 + r), t2 = texel(x0 + 1, y0 - 1 + r);
+        rows[r] = glm::clamp(row, glm::min(t1, t2), glm::max(t1, t2));
+        v += wy[std::size_t(r)] * rows[r];
+      }
+      // The cubic's share: 1 up to a range (max - min over the 16 texels) of 32 times the
+      // source's mean, 0 from 128 times, linear between (the waves here: always 1).
       for (int c = 0; c < 3; ++c)
-        alpha[c] = std::min(alpha[c], std::clamp((64 * mean - (hi4[c] - lo4[c])) / (48 * mean), 0.0, 1.0));
-      const Vec3d lo = glm::min(glm::min(t00, t10), glm::min(t01, t11));
-      const Vec3d hi = glm::max(glm::max(t00, t10), glm::max(t01, t11));
-      sharp += glm::clamp(v, lo, hi) / double(k * k);
+        alpha[c] = std::min(alpha[c], std::clamp((128 * mean - (hi4[c] - lo4[c])) / (96 * mean), 0.0, 1.0));
+      // The column's cubic of those rows clamped to the range of the two inner rows.
+      sharp += glm::clamp(v, glm::min(rows[1], rows[2]), glm::max(rows[1], rows[2])) / double(k * k);
     }
   return box + alpha * (sharp - box);
 }

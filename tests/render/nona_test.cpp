@@ -171,7 +171,7 @@ TEST(AgainstNona, OccPathAgainstThePlainCaster) {
     csv << resampleFilterName(c.filter) << ',' << c.deltaScale << ','
         << 1.0 / (c.deltaScale * c.deltaScale) << ',' << layoutName(c.layout) << ',' << worst[k]
         << '\n';
-    // The defaults (catmull-rom at defaultDelta, the source's over sqrt 2): 0.64 / 0.54 dB
+    // The defaults (catmull-rom at defaultDelta, the source's over sqrt 2): 0.60 / 0.51 dB
     // measured (docs/measurements.md, "Resampling filters"); the 1 dB asked of them is asserted.
     // The former default (box at the source's delta): 5.40 / 5.01.
     if (c.filter == kDefaultResampleFilter && c.deltaScale < 1.0) {
