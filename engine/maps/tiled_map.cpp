@@ -256,6 +256,9 @@ Imf::Header levelHeader(const Layout& base, const Layout& l, const MapMetadata& 
   // map: 23.5 s to write with PIZ, 16.5 s with ZIP, 151 and 153 MiB; with 1 % noise added 33.4 and
   // 27.7 s, 230 and 219 MiB; docs/map-format.md).
   h.compression() = Imf::ZIP_COMPRESSION;
+  // zlib's fastest level: 14-19 % off a real-size conversion for files 6 % larger than at
+  // OpenEXR's default 4; tiles inflate as fast (docs/measurements.md, "Compression of the tiles").
+  h.zipCompressionLevel() = 1;
   const Imf::PixelType type = meta.pixelType == PixelType::Half ? Imf::HALF : Imf::FLOAT;
   for (const char* c : {"R", "G", "B"}) h.channels().insert(c, Imf::Channel(type));
   h.insert(kAttrLayout, Imf::StringAttribute(std::string(l.name())));
