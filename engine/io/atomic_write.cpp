@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -96,23 +97,27 @@ void writeFileAtomically(const std::string& path,
   // O_EXCL so two writers never share it, mode 0666 minus the umask like any new file.
   installSignalCleanup();
   std::string tmp;
+  // From before the temporary file exists until the rename, a fatal signal removes it (the
+  // target is untouched either way): registered first, so that no signal can land between its
+  // creation and its registration.
+  std::optional<PendingFile> pending;
   for (int attempt = 0;; ++attempt) {
     std::string name = ".";
     name += target.filename().string();
     name += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
     tmp = (dir / name).string();
+    pending.emplace(tmp);
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0666);
     if (fd >= 0) {
       ::close(fd);
       break;
     }
-    if (errno != EEXIST || attempt > 100)
+    const int err = errno;
+    pending.reset();  // not ours
+    if (err != EEXIST || attempt > 100)
       throw FileError(path + ": cannot create a file in " + dir.string() + ": " +
-                      std::strerror(errno));
+                      std::strerror(err));
   }
-  // From here until the rename, a fatal signal removes the temporary file (the target is
-  // untouched either way).
-  PendingFile pending(tmp);
   try {
     write(tmp);
   } catch (...) {

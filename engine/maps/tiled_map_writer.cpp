@@ -103,9 +103,10 @@ namespace {
 // The rows of a coarser level as its stream makes them (Imath::half or float, as the map
 // stores them, the exact texels not yet filled in), read back band by band once the finer
 // level is done: in a scratch file beside the map's temporary file, or whole in memory for a
-// level no larger than a band. The file is unlinked as soon as it is made (nothing is left
-// behind, whatever ends the process) and lives in the page cache: the rows of a 32768-wide
-// map's level 1 (1.9 GiB as float) are not the process's memory.
+// level no larger than a band. The file has no name (O_TMPFILE), or is unlinked as soon as it
+// is made where the file system has no such files (nothing is left behind, whatever ends the
+// process), and lives in the page cache: the rows of a 32768-wide map's level 1 (1.9 GiB as
+// float) are not the process's memory.
 class LevelRows {
  public:
   LevelRows(const Layout& level, bool half, bool whole, const std::string& besides)
@@ -114,13 +115,20 @@ class LevelRows {
       whole_ = allocateEnvMap(level, Fill::None);  // every row is added before it is read
       return;
     }
-    std::string name = std::filesystem::path(besides).parent_path().string();
-    name += (name.empty() ? "" : "/") + std::string(".occ-level-XXXXXX");
-    fd_ = ::mkstemp(name.data());
-    if (fd_ < 0)
-      throw std::runtime_error("cannot make a scratch file beside it: " +
-                               std::string(std::strerror(errno)));
-    ::unlink(name.c_str());
+    const std::filesystem::path parent = std::filesystem::path(besides).parent_path();
+    const std::string dir = parent.empty() ? std::string(".") : parent.string();
+    // A file with no name at all where the file system can (O_TMPFILE): no signal can leave it
+    // behind. Elsewhere a named one, unlinked at once.
+    fd_ = ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+    if (fd_ < 0) {
+      std::string name = dir;
+      name += "/.occ-level-XXXXXX";
+      fd_ = ::mkstemp(name.data());
+      if (fd_ < 0)
+        throw std::runtime_error("cannot make a scratch file beside it: " +
+                                 std::string(std::strerror(errno)));
+      ::unlink(name.c_str());
+    }
   }
   ~LevelRows() {
     if (fd_ >= 0) ::close(fd_);
